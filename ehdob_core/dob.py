@@ -1,0 +1,221 @@
+"""The disturbance observer, Eqs. (3)-(7).
+
+Figure 1 of the paper (lost, rebuilt in the book): the plant input is
+``v + d``; the observer forms
+
+    d̂ = Q(s) [ G_n⁻¹(s) y − v ],     v = u − d̂   (Eq. (19)),
+
+so that, by superposition, ``y = G_UY u + G_DY d`` (Eqs. (3)-(5)).  ``G_n⁻¹``
+alone is improper; only the product ``Q G_n⁻¹`` is ever realised, which is
+proper exactly when the relative degree of Q is at least that of G_n (three):
+the paper's "relative degree of Q not smaller than that of G_n⁻¹" must be read
+this way (G_n⁻¹ has relative degree −3).
+"""
+from __future__ import annotations
+
+from math import comb
+
+import numpy as np
+import scipy.signal
+import control as ct
+
+from .params import PAPER, PaperParams
+from .plant import actual_plant_tf, nominal_plant_tf
+
+__all__ = [
+    "binomial_q_filter", "q_filter", "relative_degree", "is_proper", "q_gn_inverse",
+    "high_frequency_gain", "check_q_properness", "loop_transfer_functions",
+    "G_UY", "G_DY", "dob_ss", "dob_rest_state", "small_gain_margin", "tau_robust_range",
+]
+
+
+def _check_tau(tau):
+    if isinstance(tau, bool) or not np.isscalar(tau) or not np.isfinite(tau) or tau <= 0:
+        raise ValueError(f"tau must be a finite number > 0 (Q-filter time constant, s), got {tau!r}")
+
+
+def binomial_q_filter(tau: float, order: int = 4, rel_degree: int = 3) -> ct.TransferFunction:
+    """Binomial Q-filter ``Q = Σ_{i≤order−rel_degree} C(order,i)(τs)^i / (τs+1)^order``.
+
+    The numerator is the low-order part of the binomial expansion of the
+    denominator, so ``1 − Q`` has a zero of multiplicity ``order − rel_degree + 1``
+    at ``s = 0``.  Eq. (7) is ``order=4, rel_degree=3``: Q = (4τs+1)/(τs+1)⁴.
+
+    Parameters
+    ----------
+    tau : float
+        Time constant τ > 0, s.
+    order : int
+        Denominator degree n ≥ 1.
+    rel_degree : int
+        Relative degree r, 1 ≤ r ≤ n.
+    """
+    _check_tau(tau)
+    if not isinstance(order, (int, np.integer)) or order < 1:
+        raise ValueError(f"order must be an integer ≥ 1, got {order!r}")
+    if not isinstance(rel_degree, (int, np.integer)) or not 1 <= rel_degree <= order:
+        raise ValueError(f"rel_degree must be an integer with 1 ≤ rel_degree ≤ order={order}, got {rel_degree!r}")
+    den = [comb(order, i) * tau**i for i in range(order, -1, -1)]
+    num = [comb(order, i) * tau**i for i in range(order - rel_degree, -1, -1)]
+    return ct.tf(num, den)
+
+
+def q_filter(tau: float = PAPER.tau) -> ct.TransferFunction:
+    """The paper's Q-filter, Eq. (7): (4τs + 1)/(τ⁴s⁴ + 4τ³s³ + 6τ²s² + 4τs + 1)."""
+    return binomial_q_filter(tau, 4, 3)
+
+
+def _siso_polys(G):
+    num = np.trim_zeros(np.atleast_1d(np.squeeze(G.num[0][0])), "f")
+    den = np.trim_zeros(np.atleast_1d(np.squeeze(G.den[0][0])), "f")
+    return num, den
+
+
+def relative_degree(G: ct.TransferFunction) -> int:
+    """deg(den) − deg(num) of a SISO transfer function."""
+    num, den = _siso_polys(G)
+    return len(den) - len(num)
+
+
+def is_proper(G: ct.TransferFunction) -> bool:
+    """True if the SISO transfer function has relative degree ≥ 0."""
+    return relative_degree(G) >= 0
+
+
+def q_gn_inverse(Q: ct.TransferFunction, G_n: ct.TransferFunction) -> ct.TransferFunction:
+    """The product ``Q G_n⁻¹`` formed as one transfer function (num_Q den_Gn / den_Q num_Gn)."""
+    nq, dq = _siso_polys(Q)
+    ng, dg = _siso_polys(G_n)
+    return ct.tf(np.polymul(nq, dg), np.polymul(dq, ng))
+
+
+def high_frequency_gain(G: ct.TransferFunction) -> float:
+    """lim_{s→∞} G(s): the ratio of leading coefficients if biproper, 0 if strictly proper.
+
+    Raises ValueError for an improper G (the limit is infinite).
+    """
+    num, den = _siso_polys(G)
+    if len(num) > len(den):
+        raise ValueError("G is improper: its high-frequency gain is infinite")
+    return float(num[0] / den[0]) if len(num) == len(den) else 0.0
+
+
+def check_q_properness(Q: ct.TransferFunction, G_n: ct.TransferFunction) -> None:
+    """Raise ValueError unless ``Q G_n⁻¹`` is proper (relative degree of Q ≥ that of G_n).
+
+    This is the correct reading of the paper's condition below Eq. (6).
+    """
+    rq, rg = relative_degree(Q), relative_degree(G_n)
+    if rq < rg:
+        raise ValueError(
+            f"Q·G_n⁻¹ is improper: the relative degree of Q ({rq}) must be at least that of "
+            f"G_n ({rg}) — the paper's 'not smaller than that of G_n⁻¹' means this"
+        )
+
+
+def _dob_blocks(G_p, G_n, Q):
+    check_q_properness(Q, G_n)
+    P = ct.ss(G_p, inputs="w", outputs="y", name="G_p")
+    QGi = ct.ss(q_gn_inverse(Q, G_n), inputs="y", outputs="p", name="QGn_inv")
+    Qs = ct.ss(Q, inputs="v", outputs="qv", name="Q")
+    dhat = ct.summing_junction(["p", "-qv"], "d_hat", name="dhat_sum")
+    vsum = ct.summing_junction(["u", "-d_hat"], "v", name="v_sum")
+    wsum = ct.summing_junction(["v", "d"], "w", name="w_sum")
+    return [P, QGi, Qs, dhat, vsum, wsum]
+
+
+def loop_transfer_functions(G_p=None, G_n=None, Q=None, params: PaperParams = PAPER, as_tf: bool = False):
+    """G_UY and G_DY of Eqs. (4)-(5), obtained by interconnecting Fig. 1's blocks.
+
+    The loop is closed by :func:`control.interconnect` (no hand algebra).
+
+    Parameters
+    ----------
+    G_p, G_n, Q : control.TransferFunction, optional
+        Plant, nominal model and Q-filter; default those of ``params``.
+    params : PaperParams
+    as_tf : bool
+        Return minimal transfer functions instead of the (numerically
+        better conditioned) state-space systems.  The conversion cancels the
+        pole-zero pairs the loop creates, to a relative tolerance.
+
+    Returns
+    -------
+    (G_UY, G_DY) : tuple of control.StateSpace (or TransferFunction)
+    """
+    G_p = actual_plant_tf(params) if G_p is None else G_p
+    G_n = nominal_plant_tf(params) if G_n is None else G_n
+    Q = q_filter(params.tau) if Q is None else Q
+    sys = ct.interconnect(_dob_blocks(G_p, G_n, Q), inplist=["u", "d"], outlist=["y"])
+    g_uy, g_dy = sys[0, 0], sys[0, 1]
+    if as_tf:
+        # minreal on the transfer functions (state-space minreal needs slycot).
+        return (ct.minreal(ct.tf(g_uy), tol=1e-6, verbose=False),
+                ct.minreal(ct.tf(g_dy), tol=1e-6, verbose=False))
+    return g_uy, g_dy
+
+
+def G_UY(params: PaperParams = PAPER, **kw):
+    """Eq. (4): from the outer control ``u`` to ``y`` with the DOB in the loop."""
+    return loop_transfer_functions(params=params, **kw)[0]
+
+
+def G_DY(params: PaperParams = PAPER, **kw):
+    """Eq. (5): from the equivalent disturbance ``d`` to ``y`` with the DOB in the loop."""
+    return loop_transfer_functions(params=params, **kw)[1]
+
+
+def dob_ss(params: PaperParams = PAPER, Q: ct.TransferFunction | None = None) -> ct.StateSpace:
+    """Minimal state-space realisation of ``d̂ = Q G_n⁻¹ y − Q v`` (inputs y, v; output d_hat).
+
+    No derivative of ``y`` is ever taken: ``Q G_n⁻¹`` is proper and shares Q's
+    denominator with ``Q``, so both channels are realised together with
+    deg(den Q) states (the dual of scipy's single-input ``tf2ss``).
+    """
+    Q = q_filter(params.tau) if Q is None else Q
+    G_n = nominal_plant_tf(params)
+    check_q_properness(Q, G_n)
+    QGi = q_gn_inverse(Q, G_n)
+    nq, dq = _siso_polys(Q)
+    n1, d1 = _siso_polys(QGi)
+    # Both channels share dq (d1 = dq·num(G_n), num(G_n) a constant for Eq. (6)).
+    if len(d1) != len(dq):
+        raise ValueError("dob_ss needs a nominal model with a constant numerator, as Eq. (6) has")
+    scale = d1[0] / dq[0]
+    n1 = n1 / scale
+    n = len(dq)
+    num = np.vstack([np.pad(n1, (n - len(n1), 0)), -np.pad(nq, (n - len(nq), 0))])
+    A, B, C, D = scipy.signal.tf2ss(num, dq)     # one input, two outputs ...
+    A, B, C, D = A.T, C.T, B.T, D.T              # ... its dual: two inputs, one output
+    return ct.ss(A, B, C, D, inputs=["y", "v"], outputs=["d_hat"],
+                 states=[f"q{i}" for i in range(A.shape[0])], name="dob")
+
+
+def dob_rest_state(dob: ct.StateSpace, y0: float, v0: float = 0.0) -> np.ndarray:
+    """Observer state at rest (ẋ = 0) for constant inputs y = y0, v = v0.
+
+    With this start there is no spurious initial kick in d̂ (its value is then
+    ``−Q(0)·v0 = −v0``, since ``Q G_n⁻¹`` has a zero at s = 0).
+    """
+    return -np.linalg.solve(dob.A, dob.B @ np.array([y0, v0]))
+
+
+def small_gain_margin(params: PaperParams = PAPER, n_freq: int = 4000) -> float:
+    """‖Q Δ‖∞ with Δ = (G_p − G_n)/G_n, evaluated on a dense log grid.
+
+    The inner DOB loop is robustly stable against the multiplicative model
+    error Δ if this is < 1 (small-gain theorem).  Δ = G_p/G_n − 1 is proper
+    here (G_p, G_n have equal relative degree).
+    """
+    Q = q_filter(params.tau)
+    G_p, G_n = actual_plant_tf(params), nominal_plant_tf(params)
+    w = np.logspace(-2, 6, n_freq)
+    jw = 1j * w
+    Qv, Gp, Gn = (np.squeeze(G(jw)) for G in (Q, G_p, G_n))
+    return float(np.max(np.abs(Qv * (Gp - Gn) / Gn)))
+
+
+def tau_robust_range(params: PaperParams = PAPER, taus=None) -> tuple[np.ndarray, np.ndarray]:
+    """‖Q Δ‖∞ over a grid of τ (default 10⁻⁴…10⁻¹ s) for the small-gain test."""
+    taus = np.logspace(-4, -1, 61) if taus is None else np.asarray(taus, float)
+    return taus, np.array([small_gain_margin(params.replace(tau=float(t))) for t in taus])

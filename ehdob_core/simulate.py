@@ -1,0 +1,548 @@
+"""Closed-loop simulation of PID, PID+DOB, GSMC and DOB+GSMC (Sec. 4).
+
+Method
+------
+Between switching instants the whole closed loop — plant (Eq. (1)) with the
+linear load torques (Eq. (2)), DOB (Eqs. (3)-(7)), GSMC (Eqs. (9)-(10)) or
+PID — is linear time-invariant, driven by the reference, by the switch value
+``w`` (sgn(s), sat(s/φ) or the equivalent control) and by the Coulomb sign
+``sgn(ẏ)``.  The loop is assembled once with :func:`control.interconnect` and
+discretised *exactly* on a fixed step ``h`` with the matrix exponential: the
+reference enters with a first-order hold (its error is O(h²) and tiny) and the
+two discontinuous factors are held over each step (evaluated at its start).
+A small compiled loop (numba) then only does the 8-10-state matrix-vector
+recursion and the two sign decisions, which is why a 2-s run takes a
+millisecond.  The step is chosen by a convergence study (tests); the method
+and the step are recorded in :attr:`SimResult.method` and :attr:`SimResult.h`.
+
+Digital controllers (``Ts=...``) are discretised with a zero-order hold at
+``Ts`` (:func:`control.sample_system`); their output is held between samples
+while the plant is propagated exactly on ``h = Ts/M``.
+
+``switch="eq"`` realises ideal sliding: on each step the switch value is the
+one that puts s back on zero at the end of the step (clipped to [−1, 1]), i.e.
+the equivalent control of Eq. (17), which is what "no obvious chattering"
+can only mean for a continuous-time sgn.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+import scipy.linalg
+import control as ct
+import numba
+
+from .params import PAPER, PaperParams
+from .plant import LOAD_MODELS, plant_ss
+from .dob import dob_ss, dob_rest_state, small_gain_margin
+from .gsmc import CONTROLLER_INPUTS, SWITCH_MODES, check_theorem1, gsmc_ss
+from .pid import DERIVATIVE_MODES, pid_ss
+from .reference import SineReference, as_reference
+
+__all__ = ["SCHEMES", "SimulationDiverged", "SimResult", "simulate", "closed_loop_system",
+           "controller_system", "sampled_spectral_radius", "critical_sample_time", "DEFAULT_H"]
+
+SCHEMES = ("pid", "pid+dob", "gsmc", "dob+gsmc")
+
+#: Default integration step, s (see the convergence tests: halving it changes
+#: y by far less than 1e-3 deg on the paper scenario).
+DEFAULT_H = 2e-5
+
+_EX_INPUTS = ["yd", "yd1", "yd2", "yd3", "s0"]
+_OUTPUTS = ["y", "ydot", "yddot", "u", "v", "d", "d_hat", "s"]
+
+
+class SimulationDiverged(RuntimeError):
+    """The closed loop blew up during a simulation; the message says the likely cause."""
+
+
+# ---------------------------------------------------------------------------
+# model assembly
+# ---------------------------------------------------------------------------
+def _check_scheme(scheme):
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
+
+
+@lru_cache(maxsize=256)
+def controller_system(scheme: str, params: PaperParams = PAPER, derivative: str = "velocity",
+                      N: float = 1000.0) -> ct.StateSpace:
+    """The controller of ``scheme`` as one named LTI block.
+
+    Inputs :data:`ehdob_core.gsmc.CONTROLLER_INPUTS`; outputs ``u, v, d_hat, s``
+    (``d_hat`` and ``s`` are identically zero where the scheme has no DOB or
+    no switching function).  With a DOB, ``v = u − d̂`` (Eq. (19)).
+    """
+    _check_scheme(scheme)
+    base = pid_ss(params, derivative, N) if scheme.startswith("pid") else gsmc_ss(params)
+    blocks = [base]
+    if "dob" in scheme:
+        blocks += [dob_ss(params), ct.summing_junction(["u", "-d_hat"], "v", name="v_sum")]
+    else:
+        blocks += [ct.summing_junction(["u"], "v", name="v_sum")]
+    outs = ["u", "v"] + (["d_hat"] if "dob" in scheme else []) + (["s"] if "gsmc" in scheme else [])
+    sys = ct.interconnect(blocks, inplist=CONTROLLER_INPUTS, outlist=outs, name=scheme)
+    C = np.zeros((4, sys.nstates))
+    D = np.zeros((4, len(CONTROLLER_INPUTS)))
+    for i, name in enumerate(["u", "v", "d_hat", "s"]):
+        if name in outs:
+            C[i], D[i] = sys.C[outs.index(name)], sys.D[outs.index(name)]
+    return ct.ss(sys.A, sys.B, C, D, inputs=CONTROLLER_INPUTS, outputs=["u", "v", "d_hat", "s"],
+                 states=sys.state_labels, name=scheme)
+
+
+@lru_cache(maxsize=256)
+def closed_loop_system(scheme: str, params: PaperParams = PAPER, load: str = "paper",
+                       derivative: str = "velocity", N: float = 1000.0) -> ct.StateSpace:
+    """Plant + loads + controller, closed with :func:`control.interconnect`.
+
+    Inputs ``yd, yd1, yd2, yd3, s0, w, fric``; outputs ``y, ydot, yddot, u, v,
+    d, d_hat, s``.  The first three states are the plant's [y, ẏ, ÿ].
+    """
+    ctrl = controller_system(scheme, params, derivative, N)
+    plant = plant_ss(params, load)
+    return ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=_OUTPUTS,
+                           name=f"{scheme} loop")
+
+
+def _initial_state(scheme, params, x0, derivative, N, ref0):
+    """Plant at x0, controller integrators at zero, DOB at rest at y(0), filter at rest."""
+    ctrl = controller_system(scheme, params, derivative, N)
+    xc = np.zeros(ctrl.nstates)
+    labels = ctrl.state_labels
+    if "dob" in scheme:
+        idx = [i for i, n in enumerate(labels) if n.startswith("dob_")]
+        xc[idx] = dob_rest_state(dob_ss(params), x0[0])
+    if derivative == "filtered" and scheme.startswith("pid"):
+        xc[labels.index("pid_filt")] = (ref0[0] - x0[0]) / N
+    return np.concatenate([x0, xc])
+
+
+def _disc(A, B_zoh, B_foh, h):
+    """Exact discretisation: Φ, Γ for held inputs, (G0, G1) for linearly interpolated inputs.
+
+    Van Loan's block exponential of [[A, B, 0], [0, 0, I], [0, 0, 0]]·h gives
+    Γ0 = ∫₀ʰ e^{Aσ}dσ B and Γ1 = ∫₀ʰ e^{Aσ}(h−σ)dσ B; a first-order hold is
+    x⁺ = Φx + (Γ0 − Γ1/h) u_k + (Γ1/h) u_{k+1}.  (scipy's cont2discrete
+    applies one method to all inputs; we need ZOH and FOH side by side.)
+    """
+    n = A.shape[0]
+    B = np.hstack([B_zoh, B_foh])
+    m, mf = B.shape[1], B_foh.shape[1]
+    M = np.zeros((n + m + mf, n + m + mf))
+    M[:n, :n] = A
+    M[:n, n:n + m] = B
+    M[n + m - mf:n + m, n + m:] = np.eye(mf)
+    E = scipy.linalg.expm(M * h)
+    Phi, G0 = E[:n, :n], E[:n, n:n + m]
+    G1 = E[:n, n + m:]
+    Gz = G0[:, :B_zoh.shape[1]]
+    Gf0, Gf1 = G0[:, B_zoh.shape[1]:], G1
+    return Phi, Gz, Gf0 - Gf1 / h, Gf1 / h
+
+
+@lru_cache(maxsize=256)
+def _continuous_model(scheme, params, load, derivative, N, h):
+    sys = closed_loop_system(scheme, params, load, derivative, N)
+    A, B = sys.A, sys.B
+    Phi, Gz, G0, G1 = _disc(A, B[:, 5:7], B[:, :5], h)
+    return sys, Phi, Gz, G0, G1
+
+
+# ---------------------------------------------------------------------------
+# compiled kernels
+# ---------------------------------------------------------------------------
+@numba.njit(cache=True)
+def _switch(s, mode, phi):
+    if mode == 1:
+        x = s / phi
+        return 1.0 if x > 1.0 else (-1.0 if x < -1.0 else x)
+    return 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
+
+
+@numba.njit(cache=True)
+def _run_continuous(Phi, gw, gf, Ek, cs, s_ex, z0, mode, phi, limit):
+    """z_{k+1} = Φ z_k + g_w w_k + g_f f_k + E_k, w from s, f = sgn(ẏ) (state 1)."""
+    n_steps = Ek.shape[0]
+    n = z0.shape[0]
+    Z = np.empty((n_steps + 1, n))
+    W = np.empty(n_steps + 1)
+    F = np.empty(n_steps + 1)
+    Z[0] = z0
+    csgw = 0.0
+    for i in range(n):
+        csgw += cs[i] * gw[i]
+    z = z0.copy()
+    zn = np.empty(n)
+    for k in range(n_steps + 1):
+        yd = z[1]
+        f = 1.0 if yd > 0.0 else (-1.0 if yd < 0.0 else 0.0)
+        s = s_ex[k]
+        for i in range(n):
+            s += cs[i] * z[i]
+        if k == n_steps:
+            w = _switch(s, mode, phi) if mode != 2 else (W[k - 1] if k > 0 else 0.0)
+            W[k] = w
+            F[k] = f
+            break
+        for i in range(n):
+            acc = Ek[k, i] + gf[i] * f
+            for j in range(n):
+                acc += Phi[i, j] * z[j]
+            zn[i] = acc
+        if mode == 2:
+            # equivalent control: choose w so that s_{k+1} = 0, within [−1, 1]
+            sp = s_ex[k + 1]
+            for i in range(n):
+                sp += cs[i] * zn[i]
+            w = -sp / csgw
+            w = 1.0 if w > 1.0 else (-1.0 if w < -1.0 else w)
+        else:
+            w = _switch(s, mode, phi)
+        for i in range(n):
+            z[i] = zn[i] + gw[i] * w
+        W[k] = w
+        F[k] = f
+        Z[k + 1] = z
+        if not (abs(z[0]) < limit):
+            return Z, W, F, k + 1
+    return Z, W, F, -1
+
+
+@numba.njit(cache=True)
+def _run_sampled(Phi_p, gv, gf, Phi_c, Gc, Cc, Dc, cs, ds, R, s0, xp0, xc0, M, mode, phi, limit):
+    """Digital controller at Ts (ZOH), plant propagated exactly on h = Ts/M."""
+    n_samples = R.shape[0]
+    npl = xp0.shape[0]
+    ncs = xc0.shape[0]
+    nin = Gc.shape[1]
+    XP = np.empty((n_samples * M + 1, npl))
+    OUT = np.empty((n_samples, Cc.shape[0]))
+    W = np.empty(n_samples)
+    F = np.empty(n_samples * M + 1)
+    xp = xp0.copy()
+    xc = xc0.copy()
+    inp = np.zeros(nin)
+    XP[0] = xp
+    for k in range(n_samples):
+        inp[0] = xp[0]
+        inp[1] = xp[1]
+        inp[2] = xp[2]
+        for i in range(4):
+            inp[3 + i] = R[k, i]
+        inp[7] = 0.0
+        inp[8] = s0
+        s = 0.0
+        for i in range(ncs):
+            s += cs[i] * xc[i]
+        for i in range(nin):
+            s += ds[i] * inp[i]
+        w = _switch(s, mode, phi)
+        inp[7] = w
+        W[k] = w
+        for r in range(Cc.shape[0]):
+            acc = 0.0
+            for i in range(ncs):
+                acc += Cc[r, i] * xc[i]
+            for i in range(nin):
+                acc += Dc[r, i] * inp[i]
+            OUT[k, r] = acc
+        v = OUT[k, 1]
+        xcn = np.empty(ncs)
+        for r in range(ncs):
+            acc = 0.0
+            for i in range(ncs):
+                acc += Phi_c[r, i] * xc[i]
+            for i in range(nin):
+                acc += Gc[r, i] * inp[i]
+            xcn[r] = acc
+        xc = xcn
+        for m in range(M):
+            j = k * M + m
+            f = 1.0 if xp[1] > 0.0 else (-1.0 if xp[1] < 0.0 else 0.0)
+            F[j] = f
+            xn = np.empty(npl)
+            for r in range(npl):
+                acc = gv[r] * v + gf[r] * f
+                for i in range(npl):
+                    acc += Phi_p[r, i] * xp[i]
+                xn[r] = acc
+            xp = xn
+            XP[j + 1] = xp
+            if not (abs(xp[0]) < limit):
+                return XP, OUT, W, F, j + 1
+    F[n_samples * M] = F[n_samples * M - 1]
+    return XP, OUT, W, F, -1
+
+
+# ---------------------------------------------------------------------------
+# result
+# ---------------------------------------------------------------------------
+@dataclass
+class SimResult:
+    """A simulated run; angles in degrees, time in seconds, controller signals in V.
+
+    ``d_hat`` is None without a DOB and ``s`` None without a GSMC.  ``w`` is
+    the value used for sgn(s) (±1, sat(s/φ) or the equivalent control).
+    """
+
+    scheme: str
+    t: np.ndarray
+    yd: np.ndarray
+    y: np.ndarray
+    ydot: np.ndarray
+    yddot: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    d: np.ndarray
+    d_hat: np.ndarray | None
+    s: np.ndarray | None
+    w: np.ndarray | None
+    params: PaperParams
+    options: dict = field(default_factory=dict)
+    method: str = ""
+    h: float = 0.0
+    Ts: float | None = None
+
+    @property
+    def e(self) -> np.ndarray:
+        """Tracking error y_d − y, deg."""
+        return self.yd - self.y
+
+    def _window(self, t0, t1):
+        t0 = self.t[0] if t0 is None else t0
+        t1 = self.t[-1] if t1 is None else t1
+        if not (np.isfinite(t0) and np.isfinite(t1)) or t1 < t0:
+            raise ValueError(f"window must satisfy t0 ≤ t1 (finite), got t0={t0!r}, t1={t1!r}")
+        if t0 < self.t[0] - 1e-12 or t1 > self.t[-1] + 1e-9:
+            raise ValueError(f"window [{t0}, {t1}] is outside the simulated span [{self.t[0]}, {self.t[-1]:.6g}]")
+        return (self.t >= t0 - 1e-12) & (self.t <= t1 + 1e-12)
+
+    def rms(self, t0=None, t1=None, signal: str = "e") -> float:
+        """RMS of a signal (default the tracking error) over [t0, t1] (time-weighted, trapezoid)."""
+        m = self._window(t0, t1)
+        x, t = getattr(self, signal)[m], self.t[m]
+        if t.size < 2:
+            return float(abs(x[0])) if x.size else float("nan")
+        return float(np.sqrt(np.trapezoid(x**2, t) / (t[-1] - t[0])))
+
+    def max_abs(self, t0=None, t1=None, signal: str = "e") -> float:
+        """max |signal| over [t0, t1] (default the tracking error)."""
+        return float(np.max(np.abs(getattr(self, signal)[self._window(t0, t1)])))
+
+    def total_variation(self, t0=None, t1=None, signal: str = "v") -> float:
+        """Σ|Δ signal| over [t0, t1]: a chattering measure (V)."""
+        return float(np.sum(np.abs(np.diff(getattr(self, signal)[self._window(t0, t1)]))))
+
+    def switching_rate(self, t0=None, t1=None) -> float:
+        """Sign changes of the switch value w per second over [t0, t1] (0 without a GSMC)."""
+        if self.w is None:
+            return 0.0
+        m = self._window(t0, t1)
+        sg = np.sign(self.w[m])
+        sg = sg[sg != 0]
+        span = self.t[m][-1] - self.t[m][0]
+        return float(np.count_nonzero(np.diff(sg)) / span) if span > 0 else 0.0
+
+
+# ---------------------------------------------------------------------------
+# public entry point
+# ---------------------------------------------------------------------------
+def _loop_cause(scheme, params):
+    causes = []
+    if "gsmc" in scheme:
+        chk = check_theorem1(params)
+        causes += list(chk.messages)
+    if "dob" in scheme:
+        sg = small_gain_margin(params)
+        if sg >= 1:
+            causes.append(f"the DOB inner loop fails the small-gain test ‖QΔ‖∞ = {sg:.3g} ≥ 1 for τ = {params.tau:g} s")
+    if not causes:
+        causes.append("the gains for this plant")
+    return "; ".join(causes)
+
+
+def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
+                            derivative: str = "velocity", N: float = 1000.0) -> float:
+    """Spectral radius of the loop sampled at Ts with the switching terms frozen (ZOH controller).
+
+    The loop is stable for small perturbations iff this is < 1.
+    """
+    ctrl = ct.sample_system(controller_system(scheme, params, derivative, N), Ts, method="zoh")
+    plant = ct.sample_system(plant_ss(params, load), Ts, method="zoh")
+    cl = ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=["y"])
+    return float(np.max(np.abs(np.linalg.eigvals(cl.A))))
+
+
+def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper",
+                         lo: float = 1e-7, hi: float = 0.1, rtol: float = 1e-4, **kw) -> float:
+    """Longest Ts at which the sampled loop is stable (bisection on the spectral radius).
+
+    Assumes stability is lost once as Ts grows from ``lo`` (checked at ``lo``).
+    """
+    if sampled_spectral_radius(scheme, lo, params, load, **kw) >= 1:
+        raise ValueError(f"the {scheme} loop is unstable even at Ts = {lo:g} s")
+    if sampled_spectral_radius(scheme, hi, params, load, **kw) < 1:
+        return hi
+    while hi - lo > rtol * lo:
+        mid = math.sqrt(lo * hi)
+        if sampled_spectral_radius(scheme, mid, params, load, **kw) < 1:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+def _as_x0(x0):
+    arr = np.asarray(x0, float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"x0 must be 3 finite numbers [y, ẏ, ÿ] in deg, deg/s, deg/s², got {x0!r}")
+    return arr
+
+
+def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, switch: str = "sgn",
+             phi: float | None = None, load: str = "paper", reference=None, derivative: str = "velocity",
+             N: float = 1000.0, h: float | None = None, params: PaperParams = PAPER,
+             **overrides) -> SimResult:
+    """Simulate one control scheme on the paper's scenario (or a variant).
+
+    Parameters
+    ----------
+    scheme : {"pid", "pid+dob", "gsmc", "dob+gsmc"}
+        ``"gsmc"`` has no DOB (it isolates what the DOB adds); ``"dob+gsmc"``
+        is the paper's proposal, v = u − d̂ (Eq. (19)).
+    t_final : float
+        Simulated time, s.
+    Ts : float, optional
+        Sample time of a digital controller (ZOH); None = continuous time.
+    switch : {"sgn", "sat", "eq"}
+        Realisation of sgn(s) in Eq. (10): relay, boundary layer sat(s/φ), or
+        the equivalent control of ideal sliding (continuous time only).
+    phi : float, optional
+        Boundary-layer width (``switch="sat"``), in the unit of s.
+    load : {"paper", "none", "friction", "linear"}
+        Which torques of Eq. (2) act (see :data:`ehdob_core.plant.LOAD_MODELS`).
+    reference : optional
+        None (the paper's sine with ``amplitude``/``frequency``), a
+        :class:`~ehdob_core.reference.SineReference`, or four callables.
+    derivative : {"velocity", "filtered"}
+        PID derivative source; ``N`` is the filter bandwidth, rad/s.
+    h : float, optional
+        Integration step, s (default :data:`DEFAULT_H`; with ``Ts`` it is
+        rounded down so that Ts/h is an integer).
+    params : PaperParams
+        Base parameters; ``**overrides`` replace any of them by the paper's
+        symbol (``tau``, ``q``, ``k``, ``K_a``, ``x0``, ...).
+
+    Returns
+    -------
+    SimResult
+
+    Raises
+    ------
+    ValueError
+        Unknown scheme or option, bad parameter, or a loop that is unstable
+        before simulating (e.g. ``Ts`` too long for the gains).
+    SimulationDiverged
+        If the response blows up during the run.
+    """
+    _check_scheme(scheme)
+    params = params.replace(**overrides) if overrides else params
+    if not isinstance(params, PaperParams):
+        raise TypeError("params must be a PaperParams")
+    if switch not in SWITCH_MODES:
+        raise ValueError(f"switch must be one of {SWITCH_MODES}, got {switch!r}")
+    if switch == "sat" and (phi is None or not np.isfinite(phi) or phi <= 0):
+        raise ValueError(f"phi (boundary-layer width) must be finite and > 0 for switch='sat', got {phi!r}")
+    if load not in LOAD_MODELS:
+        raise ValueError(f"load must be one of {sorted(LOAD_MODELS)}, got {load!r}")
+    if derivative not in DERIVATIVE_MODES:
+        raise ValueError(f"derivative must be one of {DERIVATIVE_MODES}, got {derivative!r}")
+    if not (np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be finite and > 0 s, got {t_final!r}")
+    h = DEFAULT_H if h is None else h
+    if not (np.isfinite(h) and 0 < h <= 1e-2):
+        raise ValueError(f"h (integration step) must satisfy 0 < h ≤ 1e-2 s, got {h!r}")
+    if "gsmc" in scheme:
+        chk = check_theorem1(params)
+        if not chk.ok:
+            raise ValueError("k / c violate Theorem 1: " + "; ".join(chk.messages))
+    ref = SineReference(params.amplitude, params.frequency) if reference is None else as_reference(reference)
+    x0 = _as_x0(params.x0)
+    mode = {"sgn": 0, "sat": 1, "eq": 2}[switch]
+    phi_v = float(phi) if switch == "sat" else 1.0
+    limit = 1e3 * (params.amplitude + np.max(np.abs(x0)) + 1.0)
+    opts = dict(switch=switch, phi=phi, load=load, derivative=derivative, N=N)
+    has_dob, has_s = "dob" in scheme, "gsmc" in scheme
+
+    if Ts is None:
+        sys, Phi, Gz, G0, G1 = _continuous_model(scheme, params, load, derivative, N, h)
+        eig = np.linalg.eigvals(sys.A)
+        if np.max(eig.real) > 1e-6:
+            raise ValueError(f"the {scheme} closed loop (switching terms frozen) is unstable, eigenvalue "
+                             f"{eig[np.argmax(eig.real)]:.4g}; likely cause: {_loop_cause(scheme, params)}")
+        n_steps = int(round(t_final / h))
+        t = np.arange(n_steps + 1) * h
+        R = ref(t)
+        z0 = _initial_state(scheme, params, x0, derivative, N, R[:, 0])
+        s0 = float(np.asarray(params.c) @ (R[:3, 0] - x0))
+        EX = np.vstack([R, np.full(t.size, s0)])          # (5, N+1)
+        Ek = (G0 @ EX[:, :-1] + G1 @ EX[:, 1:]).T          # (N, n)
+        cs = sys.C[7]
+        s_ex = sys.D[7, :5] @ EX
+        Z, W, F, status = _run_continuous(Phi, Gz[:, 0].copy(), Gz[:, 1].copy(), np.ascontiguousarray(Ek),
+                                          cs.copy(), s_ex, z0, mode, phi_v, limit)
+        if status >= 0:
+            raise SimulationDiverged(f"{scheme}: |y| exceeded {limit:g} deg at t = {status * h:.4g} s; "
+                                     f"likely cause: {_loop_cause(scheme, params)}")
+        Y = sys.C @ Z.T + sys.D[:, :5] @ EX + np.outer(sys.D[:, 5], W) + np.outer(sys.D[:, 6], F)
+        method = f"exact LTI discretisation (expm), reference FOH, sgn/friction held per step, h = {h:g} s"
+        y, ydot, yddot, u, v, d, d_hat, s = Y
+        Tsr = None
+    else:
+        if switch == "eq":
+            raise ValueError("switch='eq' (ideal sliding) is a continuous-time notion; use Ts=None or 'sgn'/'sat'")
+        if not (np.isfinite(Ts) and Ts > 0):
+            raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
+        if Ts > t_final:
+            raise ValueError(f"Ts = {Ts:g} s must not exceed t_final = {t_final:g} s")
+        rho = sampled_spectral_radius(scheme, Ts, params, load, derivative, N)
+        if rho >= 1:
+            tc = critical_sample_time(scheme, params, load, derivative=derivative, N=N)
+            raise ValueError(f"Ts = {Ts:g} s is too long for the {scheme} loop: sampled closed loop "
+                             f"(switching frozen) has spectral radius {rho:.4g} ≥ 1; it is stable for "
+                             f"Ts < {tc:.4g} s with these gains")
+        M = max(1, int(math.ceil(Ts / h - 1e-9)))
+        hh = Ts / M
+        n_samples = int(round(t_final / Ts))
+        ctrl = controller_system(scheme, params, derivative, N)
+        cd = ct.sample_system(ctrl, Ts, method="zoh")
+        pl = plant_ss(params, load)
+        Phi_p, Gp, _, _ = _disc(pl.A, pl.B, np.zeros((3, 0)), hh)
+        t_s = np.arange(n_samples) * Ts
+        R = np.ascontiguousarray(ref(t_s).T)
+        z0 = _initial_state(scheme, params, x0, derivative, N, R[0])
+        s0 = float(np.asarray(params.c) @ (R[0, :3] - x0))
+        XP, OUT, W, F, status = _run_sampled(
+            Phi_p, Gp[:, 0].copy(), Gp[:, 1].copy(), cd.A, cd.B, cd.C, cd.D,
+            cd.C[3].copy(), cd.D[3].copy(), R, s0, x0.copy(), z0[3:].copy(), M, mode, phi_v, limit)
+        if status >= 0:
+            raise SimulationDiverged(f"{scheme} at Ts = {Ts:g} s: |y| exceeded {limit:g} deg at "
+                                     f"t = {status * hh:.4g} s; likely cause: sample time too long or "
+                                     f"{_loop_cause(scheme, params)}")
+        t = np.arange(n_samples * M + 1) * hh
+        idx = np.minimum(np.arange(t.size) // M, n_samples - 1)
+        y, ydot, yddot = XP.T
+        u, v, d_hat, s = OUT[idx].T
+        W = W[idx]
+        d = pl.C[3] @ XP.T + pl.D[3, 1] * F
+        method = f"digital controller (ZOH at Ts = {Ts:g} s), plant exact on h = {hh:g} s"
+        Tsr = float(Ts)
+        R = ref(t)
+        h = hh
+    return SimResult(scheme=scheme, t=t, yd=R[0], y=y, ydot=ydot, yddot=yddot, u=u, v=v, d=d,
+                     d_hat=d_hat if has_dob else None, s=s if has_s else None,
+                     w=W if has_s else None, params=params, options=opts, method=method, h=h, Ts=Tsr)
