@@ -188,7 +188,8 @@ def sliding_error_response(t, x_e0, params: PaperParams = PAPER) -> np.ndarray:
     """x_e(t) = expm((A_n − b_n k) t) x_e(0): the ideal sliding motion of Eq. (18), shape (3, N)."""
     Acl = closed_loop_matrix(params)
     x_e0 = np.asarray(x_e0, float)
-    return np.array([scipy.linalg.expm(Acl * ti) @ x_e0 for ti in np.atleast_1d(t)]).T
+    t = np.atleast_1d(np.asarray(t, float))
+    return (scipy.linalg.expm(Acl[None] * t[:, None, None]) @ x_e0).T   # batched expm
 
 
 def gsmc_ss(params: PaperParams = PAPER) -> ct.StateSpace:

@@ -49,7 +49,7 @@ SCHEMES = ("pid", "pid+dob", "gsmc", "dob+gsmc")
 
 #: Default integration step, s (see the convergence tests: halving it changes
 #: y by far less than 1e-3 deg on the paper scenario).
-DEFAULT_H = 2e-5
+DEFAULT_H = 1e-4
 
 _EX_INPUTS = ["yd", "yd1", "yd2", "yd3", "s0"]
 _OUTPUTS = ["y", "ydot", "yddot", "u", "v", "d", "d_hat", "s"]
@@ -108,6 +108,9 @@ def closed_loop_system(scheme: str, params: PaperParams = PAPER, load: str = "pa
                            name=f"{scheme} loop")
 
 
+_dob_cached = lru_cache(maxsize=64)(dob_ss)
+
+
 def _initial_state(scheme, params, x0, derivative, N, ref0):
     """Plant at x0, controller integrators at zero, DOB at rest at y(0), filter at rest."""
     ctrl = controller_system(scheme, params, derivative, N)
@@ -115,7 +118,7 @@ def _initial_state(scheme, params, x0, derivative, N, ref0):
     labels = ctrl.state_labels
     if "dob" in scheme:
         idx = [i for i, n in enumerate(labels) if n.startswith("dob_")]
-        xc[idx] = dob_rest_state(dob_ss(params), x0[0])
+        xc[idx] = dob_rest_state(_dob_cached(params), x0[0])
     if derivative == "filtered" and scheme.startswith("pid"):
         xc[labels.index("pid_filt")] = (ref0[0] - x0[0]) / N
     return np.concatenate([x0, xc])
@@ -144,77 +147,188 @@ def _disc(A, B_zoh, B_foh, h):
     return Phi, Gz, Gf0 - Gf1 / h, Gf1 / h
 
 
-@lru_cache(maxsize=256)
-def _continuous_model(scheme, params, load, derivative, N, h):
+_N_FRAC = 16   # resolution of the table used to split a step at a friction reversal
+
+
+def _fraction_table(A, b, h):
+    """Γ(θ) = ∫₀^θ e^{Aσ} dσ b for θ = j·h/16, j = 0..16 (rows), for splitting steps."""
+    out = np.zeros((_N_FRAC + 1, A.shape[0]))
+    for j in range(1, _N_FRAC + 1):
+        out[j] = _disc(A, b.reshape(-1, 1), np.zeros((A.shape[0], 0)), h * j / _N_FRAC)[1][:, 0]
+    return out
+
+
+@lru_cache(maxsize=64)
+def _continuous_model(scheme, params, load, derivative, N, h, phi=None):
+    """Discretised closed loop; with ``phi`` also the in-boundary-layer loop w = s/φ."""
     sys = closed_loop_system(scheme, params, load, derivative, N)
     A, B = sys.A, sys.B
     Phi, Gz, G0, G1 = _disc(A, B[:, 5:7], B[:, :5], h)
-    return sys, Phi, Gz, G0, G1
+    model = dict(sys=sys, Phi=Phi, gw=Gz[:, 0].copy(), gf=Gz[:, 1].copy(), G0=G0, G1=G1,
+                 Jf=_fraction_table(A, B[:, 6], h), cs=sys.C[7].copy(), ds=sys.D[7, :5].copy(),
+                 eig=np.linalg.eigvals(A))
+    if phi is not None:
+        cs, ds = sys.C[7], sys.D[7, :5]
+        A_in = A + np.outer(B[:, 5], cs) / phi
+        B_in = B[:, :5] + np.outer(B[:, 5], ds) / phi
+        P_in, Gz_in, G0_in, G1_in = _disc(A_in, B[:, 6:7], B_in, h)
+        model.update(Phi_in=P_in, gf_in=Gz_in[:, 0].copy(), G0_in=G0_in, G1_in=G1_in,
+                     Jf_in=_fraction_table(A_in, B[:, 6], h))
+    return model
 
 
 # ---------------------------------------------------------------------------
 # compiled kernels
 # ---------------------------------------------------------------------------
 @numba.njit(cache=True)
+def _sgn(x):
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@numba.njit(cache=True)
 def _switch(s, mode, phi):
     if mode == 1:
         x = s / phi
         return 1.0 if x > 1.0 else (-1.0 if x < -1.0 else x)
-    return 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
+    return _sgn(s)
 
 
 @numba.njit(cache=True)
-def _run_continuous(Phi, gw, gf, Ek, cs, s_ex, z0, mode, phi, limit):
-    """z_{k+1} = Φ z_k + g_w w_k + g_f f_k + E_k, w from s, f = sgn(ẏ) (state 1)."""
-    n_steps = Ek.shape[0]
+def _crossing_fraction(v0, a0, v1, a1, h):
+    """Root in (0, 1) of the cubic Hermite interpolant of the velocity over one step.
+
+    v0, v1 are ẏ at the step ends and a0, a1 the accelerations ÿ (its
+    derivative), so the root locates the friction reversal to O(h⁴).
+    """
+    lo, hi = 0.0, 1.0
+    flo = v0
+    for _ in range(40):
+        x = 0.5 * (lo + hi)
+        x2 = x * x
+        x3 = x2 * x
+        fx = ((2 * x3 - 3 * x2 + 1) * v0 + (x3 - 2 * x2 + x) * h * a0
+              + (-2 * x3 + 3 * x2) * v1 + (x3 - x2) * h * a1)
+        if (fx > 0.0) == (flo > 0.0):
+            lo, flo = x, fx
+        else:
+            hi = x
+    return 0.5 * (lo + hi)
+
+
+@numba.njit(cache=True)
+def _split_gain(Jf, alpha, out):
+    """Γ((1 − α)h) by linear interpolation of the fraction table."""
+    x = (1.0 - alpha) * (Jf.shape[0] - 1)
+    j = int(x)
+    if j >= Jf.shape[0] - 1:
+        j = Jf.shape[0] - 2
+    r = x - j
+    for i in range(out.shape[0]):
+        out[i] = (1.0 - r) * Jf[j, i] + r * Jf[j + 1, i]
+
+
+@numba.njit(cache=True)
+def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in, cs, ds, EX,
+                    Cout, Dex, dw, df, z0, mode, phi, limit, h):
+    """Fixed exact steps z⁺ = Φ z + g_w w + g_f f + G0 ex_k + G1 ex_{k+1}; returns the outputs.
+
+    mode 0: w = sgn(s) held over the step; mode 1: sat(s/φ) — inside the
+    layer the loop w = s/φ is linear and uses its own exact matrices
+    (``*_in``); mode 2: the equivalent control (w such that s⁺ = 0, clipped
+    to [−1, 1]).  f = sgn(ẏ) (state 1); when ẏ changes sign inside a step,
+    the reversal is located and the Coulomb term switched there.
+    Outputs y = Cout z + Dex ex + dw w + df f at every step, shape (N+1, ny).
+    """
+    n_steps = EX.shape[0] - 1
     n = z0.shape[0]
-    Z = np.empty((n_steps + 1, n))
+    nx = EX.shape[1]
+    ny = Cout.shape[0]
+    Y = np.empty((n_steps + 1, ny))
     W = np.empty(n_steps + 1)
-    F = np.empty(n_steps + 1)
-    Z[0] = z0
     csgw = 0.0
     for i in range(n):
         csgw += cs[i] * gw[i]
     z = z0.copy()
     zn = np.empty(n)
+    jf = np.empty(n)
+    w_prev = 0.0
+    status = -1
     for k in range(n_steps + 1):
-        yd = z[1]
-        f = 1.0 if yd > 0.0 else (-1.0 if yd < 0.0 else 0.0)
-        s = s_ex[k]
+        f = _sgn(z[1])
+        s = 0.0
+        for j in range(nx):
+            s += ds[j] * EX[k, j]
         for i in range(n):
             s += cs[i] * z[i]
-        if k == n_steps:
-            w = _switch(s, mode, phi) if mode != 2 else (W[k - 1] if k > 0 else 0.0)
-            W[k] = w
-            F[k] = f
-            break
-        for i in range(n):
-            acc = Ek[k, i] + gf[i] * f
-            for j in range(n):
-                acc += Phi[i, j] * z[j]
-            zn[i] = acc
-        if mode == 2:
-            # equivalent control: choose w so that s_{k+1} = 0, within [−1, 1]
-            sp = s_ex[k + 1]
-            for i in range(n):
-                sp += cs[i] * zn[i]
-            w = -sp / csgw
-            w = 1.0 if w > 1.0 else (-1.0 if w < -1.0 else w)
+        inside = mode == 1 and abs(s) < phi
+        last = k == n_steps
+        if inside:
+            w = s / phi
+            if not last:
+                for i in range(n):
+                    acc = 0.0
+                    for j in range(nx):
+                        acc += G0_in[i, j] * EX[k, j] + G1_in[i, j] * EX[k + 1, j]
+                    for j in range(n):
+                        acc += Phi_in[i, j] * z[j]
+                    zn[i] = acc
+        elif last:
+            w = w_prev if mode == 2 else _switch(s, mode, phi)
         else:
-            w = _switch(s, mode, phi)
-        for i in range(n):
-            z[i] = zn[i] + gw[i] * w
+            for i in range(n):
+                acc = 0.0
+                for j in range(nx):
+                    acc += G0[i, j] * EX[k, j] + G1[i, j] * EX[k + 1, j]
+                for j in range(n):
+                    acc += Phi[i, j] * z[j]
+                zn[i] = acc
+            if mode == 2:
+                sp = 0.0
+                for j in range(nx):
+                    sp += ds[j] * EX[k + 1, j]
+                for i in range(n):
+                    sp += cs[i] * zn[i]
+                w = -sp / csgw
+                w = 1.0 if w > 1.0 else (-1.0 if w < -1.0 else w)
+            else:
+                w = _switch(s, mode, phi)
+            for i in range(n):
+                zn[i] += gw[i] * w
+        # outputs at t_k with the values applied from t_k
+        for r in range(ny):
+            acc = dw[r] * w + df[r] * f
+            for j in range(nx):
+                acc += Dex[r, j] * EX[k, j]
+            for i in range(n):
+                acc += Cout[r, i] * z[i]
+            Y[k, r] = acc
         W[k] = w
-        F[k] = f
-        Z[k + 1] = z
+        w_prev = w
+        if last:
+            break
+        g = gf_in if inside else gf
+        if f == 0.0:
+            # at rest (ẏ = 0): the friction sign is that of the motion that follows
+            f = _sgn(zn[1])
+        for i in range(n):
+            zn[i] += g[i] * f
+        if f != 0.0 and _sgn(zn[1]) == -f:
+            # friction reversal inside the step: switch sgn(ẏ) where ẏ = 0
+            alpha = _crossing_fraction(z[1], z[2], zn[1], zn[2], h)
+            _split_gain(Jf_in if inside else Jf, alpha, jf)
+            for i in range(n):
+                zn[i] += -2.0 * f * jf[i]
+        for i in range(n):
+            z[i] = zn[i]
         if not (abs(z[0]) < limit):
-            return Z, W, F, k + 1
-    return Z, W, F, -1
+            status = k + 1
+            break
+    return Y, W, status
 
 
 @numba.njit(cache=True)
-def _run_sampled(Phi_p, gv, gf, Phi_c, Gc, Cc, Dc, cs, ds, R, s0, xp0, xc0, M, mode, phi, limit):
-    """Digital controller at Ts (ZOH), plant propagated exactly on h = Ts/M."""
+def _run_sampled(Phi_p, gv, gf, Jf, Phi_c, Gc, Cc, Dc, cs, ds, R, s0, xp0, xc0, M, mode, phi, limit, h):
+    """Digital controller at Ts (ZOH), plant propagated exactly on h = Ts/M (reversals located)."""
     n_samples = R.shape[0]
     npl = xp0.shape[0]
     ncs = xc0.shape[0]
@@ -226,6 +340,9 @@ def _run_sampled(Phi_p, gv, gf, Phi_c, Gc, Cc, Dc, cs, ds, R, s0, xp0, xc0, M, m
     xp = xp0.copy()
     xc = xc0.copy()
     inp = np.zeros(nin)
+    xn = np.empty(npl)
+    xcn = np.empty(ncs)
+    jf = np.empty(npl)
     XP[0] = xp
     for k in range(n_samples):
         inp[0] = xp[0]
@@ -251,7 +368,6 @@ def _run_sampled(Phi_p, gv, gf, Phi_c, Gc, Cc, Dc, cs, ds, R, s0, xp0, xc0, M, m
                 acc += Dc[r, i] * inp[i]
             OUT[k, r] = acc
         v = OUT[k, 1]
-        xcn = np.empty(ncs)
         for r in range(ncs):
             acc = 0.0
             for i in range(ncs):
@@ -259,18 +375,28 @@ def _run_sampled(Phi_p, gv, gf, Phi_c, Gc, Cc, Dc, cs, ds, R, s0, xp0, xc0, M, m
             for i in range(nin):
                 acc += Gc[r, i] * inp[i]
             xcn[r] = acc
-        xc = xcn
+        for r in range(ncs):
+            xc[r] = xcn[r]
         for m in range(M):
             j = k * M + m
-            f = 1.0 if xp[1] > 0.0 else (-1.0 if xp[1] < 0.0 else 0.0)
-            F[j] = f
-            xn = np.empty(npl)
+            f = _sgn(xp[1])
             for r in range(npl):
-                acc = gv[r] * v + gf[r] * f
+                acc = gv[r] * v
                 for i in range(npl):
                     acc += Phi_p[r, i] * xp[i]
                 xn[r] = acc
-            xp = xn
+            if f == 0.0:
+                f = _sgn(xn[1])      # at rest: the sign of the motion that follows
+            for r in range(npl):
+                xn[r] += gf[r] * f
+            F[j] = f
+            if f != 0.0 and _sgn(xn[1]) == -f:
+                alpha = _crossing_fraction(xp[1], xp[2], xn[1], xn[2], h)
+                _split_gain(Jf, alpha, jf)
+                for r in range(npl):
+                    xn[r] += -2.0 * f * jf[r]
+            for r in range(npl):
+                xp[r] = xn[r]
             XP[j + 1] = xp
             if not (abs(xp[0]) < limit):
                 return XP, OUT, W, F, j + 1
@@ -472,15 +598,16 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
             raise ValueError("k / c violate Theorem 1: " + "; ".join(chk.messages))
     ref = SineReference(params.amplitude, params.frequency) if reference is None else as_reference(reference)
     x0 = _as_x0(params.x0)
-    mode = {"sgn": 0, "sat": 1, "eq": 2}[switch]
-    phi_v = float(phi) if switch == "sat" else 1.0
+    has_dob, has_s = "dob" in scheme, "gsmc" in scheme
+    # without a switching function the switch realisation is irrelevant
+    mode = {"sgn": 0, "sat": 1, "eq": 2}[switch] if has_s else 0
+    phi_v = float(phi) if mode == 1 else 1.0
     limit = 1e3 * (params.amplitude + np.max(np.abs(x0)) + 1.0)
     opts = dict(switch=switch, phi=phi, load=load, derivative=derivative, N=N)
-    has_dob, has_s = "dob" in scheme, "gsmc" in scheme
 
     if Ts is None:
-        sys, Phi, Gz, G0, G1 = _continuous_model(scheme, params, load, derivative, N, h)
-        eig = np.linalg.eigvals(sys.A)
+        mdl = _continuous_model(scheme, params, load, derivative, N, h, phi_v if mode == 1 else None)
+        sys, eig = mdl["sys"], mdl["eig"]
         if np.max(eig.real) > 1e-6:
             raise ValueError(f"the {scheme} closed loop (switching terms frozen) is unstable, eigenvalue "
                              f"{eig[np.argmax(eig.real)]:.4g}; likely cause: {_loop_cause(scheme, params)}")
@@ -490,17 +617,22 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
         z0 = _initial_state(scheme, params, x0, derivative, N, R[:, 0])
         s0 = float(np.asarray(params.c) @ (R[:3, 0] - x0))
         EX = np.vstack([R, np.full(t.size, s0)])          # (5, N+1)
-        Ek = (G0 @ EX[:, :-1] + G1 @ EX[:, 1:]).T          # (N, n)
-        cs = sys.C[7]
-        s_ex = sys.D[7, :5] @ EX
-        Z, W, F, status = _run_continuous(Phi, Gz[:, 0].copy(), Gz[:, 1].copy(), np.ascontiguousarray(Ek),
-                                          cs.copy(), s_ex, z0, mode, phi_v, limit)
+        EXT = np.ascontiguousarray(EX.T)
+        if mode == 1:
+            inside = (mdl["Phi_in"], mdl["gf_in"], mdl["G0_in"], mdl["G1_in"], mdl["Jf_in"])
+        else:
+            inside = (mdl["Phi"], mdl["gf"], mdl["G0"], mdl["G1"], mdl["Jf"])   # unused
+        Cout, Dout = sys.C, sys.D
+        Y, W, status = _run_continuous(
+            mdl["Phi"], mdl["gw"], mdl["gf"], mdl["G0"], mdl["G1"], mdl["Jf"], *inside,
+            mdl["cs"], mdl["ds"], EXT, Cout, np.ascontiguousarray(Dout[:, :5]), Dout[:, 5].copy(),
+            Dout[:, 6].copy(), z0, mode, phi_v, limit, h)
         if status >= 0:
             raise SimulationDiverged(f"{scheme}: |y| exceeded {limit:g} deg at t = {status * h:.4g} s; "
                                      f"likely cause: {_loop_cause(scheme, params)}")
-        Y = sys.C @ Z.T + sys.D[:, :5] @ EX + np.outer(sys.D[:, 5], W) + np.outer(sys.D[:, 6], F)
-        method = f"exact LTI discretisation (expm), reference FOH, sgn/friction held per step, h = {h:g} s"
-        y, ydot, yddot, u, v, d, d_hat, s = Y
+        y, ydot, yddot, u, v, d, d_hat, s = Y.T
+        method = (f"exact LTI discretisation (expm) on h = {h:g} s: reference first-order hold, switch value "
+                  f"held per step ({switch}), friction reversals located inside the step")
         Tsr = None
     else:
         if switch == "eq":
@@ -522,13 +654,14 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
         cd = ct.sample_system(ctrl, Ts, method="zoh")
         pl = plant_ss(params, load)
         Phi_p, Gp, _, _ = _disc(pl.A, pl.B, np.zeros((3, 0)), hh)
+        Jf = _fraction_table(pl.A, pl.B[:, 1], hh)
         t_s = np.arange(n_samples) * Ts
         R = np.ascontiguousarray(ref(t_s).T)
         z0 = _initial_state(scheme, params, x0, derivative, N, R[0])
         s0 = float(np.asarray(params.c) @ (R[0, :3] - x0))
         XP, OUT, W, F, status = _run_sampled(
-            Phi_p, Gp[:, 0].copy(), Gp[:, 1].copy(), cd.A, cd.B, cd.C, cd.D,
-            cd.C[3].copy(), cd.D[3].copy(), R, s0, x0.copy(), z0[3:].copy(), M, mode, phi_v, limit)
+            Phi_p, Gp[:, 0].copy(), Gp[:, 1].copy(), Jf, cd.A, cd.B, cd.C, cd.D,
+            cd.C[3].copy(), cd.D[3].copy(), R, s0, x0.copy(), z0[3:].copy(), M, mode, phi_v, limit, hh)
         if status >= 0:
             raise SimulationDiverged(f"{scheme} at Ts = {Ts:g} s: |y| exceeded {limit:g} deg at "
                                      f"t = {status * hh:.4g} s; likely cause: sample time too long or "
