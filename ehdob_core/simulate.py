@@ -166,7 +166,7 @@ def _continuous_model(scheme, params, load, derivative, N, h, phi=None):
     Phi, Gz, G0, G1 = _disc(A, B[:, 5:7], B[:, :5], h)
     model = dict(sys=sys, Phi=Phi, gw=Gz[:, 0].copy(), gf=Gz[:, 1].copy(), G0=G0, G1=G1,
                  Jf=_fraction_table(A, B[:, 6], h), cs=sys.C[7].copy(), ds=sys.D[7, :5].copy(),
-                 eig=np.linalg.eigvals(A))
+                 eig=np.linalg.eigvals(_without_sigma(sys)))
     if phi is not None:
         cs, ds = sys.C[7], sys.D[7, :5]
         A_in = A + np.outer(B[:, 5], cs) / phi
@@ -491,6 +491,17 @@ def _loop_cause(scheme, params):
     return "; ".join(causes)
 
 
+def _without_sigma(sys) -> np.ndarray:
+    """A with the GSMC's σ state removed.
+
+    σ = c(A_n − b_n k)∫x_e only enters s, never the loop, so its column of A
+    is zero and its eigenvalue (0, or 1 when sampled) says nothing about the
+    stability of the loop; deleting row and column leaves the others exact.
+    """
+    keep = [i for i, n in enumerate(sys.state_labels) if not n.endswith("gsmc_sigma")]
+    return sys.A[np.ix_(keep, keep)]
+
+
 def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
                             derivative: str = "velocity", N: float = 1000.0) -> float:
     """Spectral radius of the loop sampled at Ts with the switching terms frozen (ZOH controller).
@@ -499,8 +510,9 @@ def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER,
     """
     ctrl = ct.sample_system(controller_system(scheme, params, derivative, N), Ts, method="zoh")
     plant = ct.sample_system(plant_ss(params, load), Ts, method="zoh")
-    cl = ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=["y"])
-    return float(np.max(np.abs(np.linalg.eigvals(cl.A))))
+    cl = ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=["y"],
+                         check_unused=False)
+    return float(np.max(np.abs(np.linalg.eigvals(_without_sigma(cl)))))
 
 
 def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper",
@@ -608,7 +620,7 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
     if Ts is None:
         mdl = _continuous_model(scheme, params, load, derivative, N, h, phi_v if mode == 1 else None)
         sys, eig = mdl["sys"], mdl["eig"]
-        if np.max(eig.real) > 1e-6:
+        if np.max(eig.real) >= 0:
             raise ValueError(f"the {scheme} closed loop (switching terms frozen) is unstable, eigenvalue "
                              f"{eig[np.argmax(eig.real)]:.4g}; likely cause: {_loop_cause(scheme, params)}")
         n_steps = int(round(t_final / h))

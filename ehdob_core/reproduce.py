@@ -1,0 +1,832 @@
+"""Reproduce the paper's Section 4: Figures 2-4, the error table and a verdict.
+
+One code path for the book (notebook 04) and the command line
+(``python -m ehdob_core reproduce --out DIR``): both call the functions
+below, so the numbers in the rendered table, in the CSV/Markdown files and in
+the notebook prose are the same numbers.
+
+* :func:`run_paper_scenario` simulates the paper's Sec. 4 scenario (its
+  parameters, x(0) = [0.5°, 0, 0], the 10°, 1 Hz sine) for a set of schemes.
+* :func:`error_table` turns runs into rows (RMS and max |e| per time window,
+  peak |v|, total variation of v, switching rate); :func:`table_markdown`
+  and :func:`table_csv` render them.
+* :func:`figure2`, :func:`figure3`, :func:`figure4` rebuild the lost figures
+  as :class:`matplotlib.figure.Figure` objects (no pyplot state, Agg-safe).
+* :func:`verdict` computes whether the paper's ranking
+  "PID > PID+DOB > DOB+GSMC" (in tracking error) holds per window;
+  :func:`variants` reruns the comparison under the choices that decide it
+  (initial state, gain k, window, continuous or digital sgn);
+  :func:`chattering` produces the DOB+GSMC controller output with ideal
+  sliding, a digital sgn and a boundary layer for Figure 4.
+
+Every simulation goes through :func:`simulate`, a memoised wrapper around
+:func:`ehdob_core.simulate`, so a run that two parts need is computed once.
+
+Digital GSMC and the sampled spectral radius
+--------------------------------------------
+The GSMC's integral state σ = c(A_n − b_n k)∫x_e feeds nothing but s, and s
+acts only through the switch value, which the linear stability test freezes.
+σ is therefore an inert integrator with an eigenvalue at exactly z = 1 that
+says nothing about loop stability, yet
+:func:`ehdob_core.simulate.sampled_spectral_radius` counts it, so (at the
+time of writing) it returns ρ = 1 and :func:`ehdob_core.simulate` refuses any
+``Ts`` for "gsmc"/"dob+gsmc".  :func:`sampled_spectral_radius` here drops such
+inert states (columns of the sampled A equal to a unit vector) and
+:func:`simulate` falls back to it only when the package's check rejects a
+``Ts`` that the corrected check accepts.  Once the package is fixed the
+fallback is never taken.
+"""
+from __future__ import annotations
+
+import contextlib
+import csv
+import importlib
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Mapping
+
+import numpy as np
+import control as ct
+from matplotlib.figure import Figure
+
+from .params import PAPER, PaperParams
+from .plant import plant_ss
+from .reference import SineReference
+from . import gsmc as _gsmc
+from .simulate import SCHEMES, SimResult, controller_system
+from .simulate import simulate as _pkg_simulate
+from .simulate import critical_sample_time as _pkg_critical_sample_time
+from .simulate import sampled_spectral_radius as _pkg_sampled_spectral_radius
+
+__all__ = [
+    "PAPER_SCHEMES", "PAPER_WINDOWS", "LABELS", "DEFAULT_TS", "TABLE_COLUMNS",
+    "simulate", "clear_cache", "sampled_spectral_radius", "critical_sample_time",
+    "matched_x0", "initial_error", "default_windows", "run_paper_scenario",
+    "error_table", "table_markdown", "table_csv", "read_table_csv",
+    "scenario_facts", "theorem1_margin", "verdict", "ranking_holds",
+    "Variant", "variants", "variants_rows", "variants_markdown", "lqr_within_limit",
+    "deadbeat_phi", "chattering", "chattering_rows", "chattering_markdown",
+    "figure2", "figure3", "figure4", "write_outputs",
+]
+
+#: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order.
+PAPER_SCHEMES = ("pid", "pid+dob", "dob+gsmc")
+#: Time windows of the table: the paper's 2-s run, its second half, and steady state.
+PAPER_WINDOWS = ((0.0, 2.0), (1.0, 2.0), (8.0, 10.0))
+#: Display names.
+LABELS = {"pid": "PID", "pid+dob": "PID+DOB", "gsmc": "GSMC", "dob+gsmc": "DOB+GSMC"}
+_COLORS = {"pid": "tab:orange", "pid+dob": "tab:green", "gsmc": "tab:purple", "dob+gsmc": "tab:blue"}
+#: Default sample time of the digital controllers of Figure 4 and of the
+#: "digital sgn" variant, s (10 kHz; the critical sample time of the paper's
+#: DOB+GSMC gains is only slightly longer, see :func:`critical_sample_time`).
+DEFAULT_TS = 1e-4
+
+#: (key, header) of the table columns, in order.
+TABLE_COLUMNS = (
+    ("label", "Scheme"),
+    ("window", "Window [s]"),
+    ("rms_e", "RMS e [deg]"),
+    ("max_e", "max |e| [deg]"),
+    ("peak_v", "peak |v| [V]"),
+    ("tv_v", "TV(v) [V]"),
+    ("switching_rate", "sgn(s) changes [1/s]"),
+)
+
+_SIM_OPTIONS = ("Ts", "switch", "phi", "load", "reference", "derivative", "N", "h", "params")
+_simmod = importlib.import_module("ehdob_core.simulate")
+
+
+# ---------------------------------------------------------------------------
+# simulation (memoised, with the digital-GSMC fallback)
+# ---------------------------------------------------------------------------
+def _freeze(value):
+    if isinstance(value, np.ndarray):
+        return tuple(float(x) for x in value.ravel())
+    if isinstance(value, (list, tuple)):
+        return tuple(_freeze(v) for v in value)
+    return value
+
+
+_CACHE: dict = {}
+_CACHE_MAX = 48
+
+
+def clear_cache() -> None:
+    """Forget the memoised runs of :func:`simulate`."""
+    _CACHE.clear()
+
+
+def _effective_params(kw) -> PaperParams:
+    params = kw.get("params", PAPER)
+    overrides = {k: v for k, v in kw.items() if k not in _SIM_OPTIONS}
+    return params.replace(**overrides) if overrides else params
+
+
+@contextlib.contextmanager
+def _quiet_control():
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*Unused (output|input).*", category=UserWarning)
+        yield
+
+
+@contextlib.contextmanager
+def _corrected_radius():
+    """Temporarily let :func:`ehdob_core.simulate` use :func:`sampled_spectral_radius` below."""
+    original = _simmod.sampled_spectral_radius
+    _simmod.sampled_spectral_radius = sampled_spectral_radius
+    try:
+        yield
+    finally:
+        _simmod.sampled_spectral_radius = original
+
+
+def simulate(scheme: str, t_final: float = 10.0, **kw) -> SimResult:
+    """:func:`ehdob_core.simulate` with memoisation (same arguments, same result object).
+
+    With ``Ts`` given, a rejection caused only by the GSMC's inert integrator
+    (see the module docstring) is retried with the corrected spectral radius;
+    every other error propagates unchanged.
+    """
+    key = (scheme, float(t_final), tuple(sorted((k, _freeze(v)) for k, v in kw.items())))
+    try:
+        hit = _CACHE.get(key)
+    except TypeError:          # an unhashable option (e.g. a callable reference): no memo
+        key, hit = None, None
+    if hit is not None:
+        return hit
+    with _quiet_control():
+        try:
+            res = _pkg_simulate(scheme, t_final, **kw)
+        except ValueError:
+            Ts = kw.get("Ts")
+            if Ts is None or "gsmc" not in scheme or not (np.isfinite(Ts) and Ts > 0):
+                raise
+            p = _effective_params(kw)
+            opts = dict(load=kw.get("load", "paper"), derivative=kw.get("derivative", "velocity"),
+                        N=kw.get("N", 1000.0))
+            if not (_pkg_sampled_spectral_radius(scheme, Ts, p, **opts) >= 1
+                    and sampled_spectral_radius(scheme, Ts, p, **opts) < 1):
+                raise
+            with _corrected_radius():
+                res = _pkg_simulate(scheme, t_final, **kw)
+    if key is not None:
+        if len(_CACHE) >= _CACHE_MAX:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[key] = res
+    return res
+
+
+def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
+                            derivative: str = "velocity", N: float = 1000.0) -> float:
+    """Spectral radius of the loop sampled at Ts (ZOH controller, switch value frozen), inert states dropped.
+
+    Same loop as :func:`ehdob_core.simulate.sampled_spectral_radius`, except
+    that a state whose column of the sampled A is a unit vector (it is driven
+    by the loop but drives nothing, eigenvalue exactly 1: the GSMC's σ) is
+    left out, because it cannot destabilise anything.
+    """
+    if not (np.isfinite(Ts) and Ts > 0):
+        raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
+    with _quiet_control():
+        ctrl = ct.sample_system(controller_system(scheme, params, derivative, N), Ts, method="zoh")
+        plant = ct.sample_system(plant_ss(params, load), Ts, method="zoh")
+        cl = ct.interconnect([plant, ctrl], inplist=["yd", "yd1", "yd2", "yd3", "s0", "w", "fric"],
+                             outlist=["y"])
+    A = np.asarray(cl.A)
+    n = A.shape[0]
+    inert = [j for j in range(n) if np.allclose(A[:, j], np.eye(n)[:, j], rtol=0, atol=1e-13)]
+    keep = [j for j in range(n) if j not in inert]
+    return float(np.max(np.abs(np.linalg.eigvals(A[np.ix_(keep, keep)])))) if keep else 0.0
+
+
+def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper",
+                         lo: float = 1e-7, hi: float = 0.1, rtol: float = 1e-4) -> float:
+    """Longest stable Ts of the sampled loop: the package's value, or (if it fails) the corrected one.
+
+    :func:`ehdob_core.critical_sample_time` is used first; if it raises
+    because of the GSMC's inert integrator (ρ = 1 at any Ts), the same
+    bisection is run on :func:`sampled_spectral_radius`.
+    """
+    with _quiet_control():
+        try:
+            return float(_pkg_critical_sample_time(scheme, params, load, lo=lo, hi=hi, rtol=rtol))
+        except ValueError:
+            if sampled_spectral_radius(scheme, lo, params, load) >= 1:
+                raise
+    if sampled_spectral_radius(scheme, hi, params, load) < 1:
+        return hi
+    while hi - lo > rtol * lo:
+        mid = math.sqrt(lo * hi)
+        if sampled_spectral_radius(scheme, mid, params, load) < 1:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+# ---------------------------------------------------------------------------
+# scenario
+# ---------------------------------------------------------------------------
+def _reference_state(params: PaperParams = PAPER) -> np.ndarray:
+    return SineReference(params.amplitude, params.frequency)(np.zeros(1))[:3, 0]
+
+
+def matched_x0(params: PaperParams = PAPER) -> tuple:
+    """x(0) = x_d(0) = [0, 2π·A·f, 0] (deg, deg/s, deg/s²), so that x_e(0) = 0."""
+    return tuple(float(x) for x in _reference_state(params))
+
+
+def initial_error(params: PaperParams = PAPER) -> np.ndarray:
+    """x_e(0) = x_d(0) − x(0) of the scenario (deg, deg/s, deg/s²)."""
+    return _reference_state(params) - np.asarray(params.x0, float)
+
+
+def default_windows(t_final: float) -> tuple:
+    """The paper windows that fit in [0, t_final]: (0, 2), (1, 2) and the last 2 s.
+
+    With ``t_final = 10`` this is :data:`PAPER_WINDOWS`; shorter runs get the
+    windows clipped to the run, duplicates removed.
+    """
+    if not (np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be finite and > 0 s, got {t_final!r}")
+    out = []
+    for t0, t1 in ((0.0, 2.0), (1.0, 2.0), (max(0.0, t_final - 2.0), t_final)):
+        t1 = min(t1, t_final)
+        if t0 < t1 and (t0, t1) not in out:
+            out.append((float(t0), float(t1)))
+    return tuple(out)
+
+
+def _check_windows(windows, t_end=None):
+    out = []
+    for w in windows:
+        try:
+            t0, t1 = (float(x) for x in w)
+        except (TypeError, ValueError):
+            raise ValueError(f"windows must be pairs (t0, t1) in s, got {w!r}") from None
+        if not (np.isfinite(t0) and np.isfinite(t1) and 0 <= t0 < t1):
+            raise ValueError(f"window must satisfy 0 ≤ t0 < t1 (finite, s), got ({t0}, {t1})")
+        if t_end is not None and t1 > t_end + 1e-9:
+            raise ValueError(f"window ({t0:g}, {t1:g}) s ends after the simulated span (t_final = {t_end:g} s)")
+        out.append((t0, t1))
+    if not out:
+        raise ValueError("windows must contain at least one (t0, t1) pair")
+    return tuple(out)
+
+
+def _check_schemes(schemes) -> tuple:
+    if isinstance(schemes, str):
+        schemes = (schemes,)
+    schemes = tuple(schemes)
+    bad = [s for s in schemes if s not in SCHEMES]
+    if bad or not schemes:
+        raise ValueError(f"schemes must be a non-empty subset of {SCHEMES}, got {schemes!r}")
+    return schemes
+
+
+def run_paper_scenario(t_final: float = 10.0, schemes: Iterable[str] = PAPER_SCHEMES, *,
+                       progress: Callable[[str], None] | None = None, **opts) -> dict:
+    """Simulate the paper's Sec. 4 scenario for each scheme.
+
+    Parameters
+    ----------
+    t_final : float
+        Simulated time, s (the paper's figures span 0-2 s; 10 s gives a
+        steady-state window too).
+    schemes : iterable of str
+        Subset of :data:`ehdob_core.SCHEMES` (default the paper's three).
+    progress : callable, optional
+        Called with one line of text per simulated scheme.
+    **opts
+        Passed to :func:`ehdob_core.simulate` (``Ts``, ``switch``, ``phi``,
+        ``load``, parameter overrides such as ``x0`` or ``k``, ...).
+
+    Returns
+    -------
+    dict
+        scheme → :class:`~ehdob_core.SimResult`, in the order given.
+    """
+    schemes = _check_schemes(schemes)
+    out = {}
+    for i, sc in enumerate(schemes, 1):
+        t = time.perf_counter()
+        out[sc] = simulate(sc, t_final, **opts)
+        if progress is not None:
+            mode = "continuous" if out[sc].Ts is None else f"digital Ts = {out[sc].Ts:g} s"
+            progress(f"simulated {LABELS[sc]} ({i}/{len(schemes)}, 0-{t_final:g} s, {mode}) "
+                     f"in {time.perf_counter() - t:.2f} s")
+    return out
+
+
+# ---------------------------------------------------------------------------
+# table
+# ---------------------------------------------------------------------------
+def _window_label(t0, t1) -> str:
+    return f"{t0:g}-{t1:g}"
+
+
+def error_table(results: Mapping[str, SimResult], windows=None) -> list[dict]:
+    """Rows (one per scheme and window) of the Sec. 4 comparison.
+
+    Each row: ``scheme, label, window, t0, t1, rms_e, max_e`` (deg, from
+    :meth:`SimResult.rms` / :meth:`SimResult.max_abs`), ``peak_v`` (max |v|,
+    V), ``tv_v`` (total variation of v, V, a chattering measure that grows
+    with every switch), ``switching_rate`` (sign changes of the switch value
+    per second; 0 without a GSMC), ``Ts`` and ``switch``.
+
+    ``windows`` defaults to :func:`default_windows` of the shortest run.
+    """
+    if not results:
+        raise ValueError("results must contain at least one SimResult")
+    t_end = min(float(r.t[-1]) for r in results.values())
+    windows = default_windows(t_end) if windows is None else _check_windows(windows, t_end)
+    rows = []
+    for sc, r in results.items():
+        for t0, t1 in windows:
+            rows.append(dict(
+                scheme=sc, label=LABELS.get(sc, sc), window=_window_label(t0, t1), t0=t0, t1=t1,
+                rms_e=r.rms(t0, t1), max_e=r.max_abs(t0, t1), peak_v=r.max_abs(t0, t1, signal="v"),
+                tv_v=r.total_variation(t0, t1), switching_rate=r.switching_rate(t0, t1),
+                Ts=r.Ts, switch=r.options.get("switch", "") if "gsmc" in sc else "",
+            ))
+    return rows
+
+
+def _fmt(x) -> str:
+    if isinstance(x, str):
+        return x
+    if x is None:
+        return ""
+    x = float(x)
+    if x == 0:
+        return "0"
+    if abs(x) >= 1e4:
+        return f"{x:,.0f}"
+    return f"{x:.4g}"
+
+
+def table_markdown(rows: list[dict], columns=TABLE_COLUMNS) -> str:
+    """The rows as a Markdown (pipe) table, numbers to 4 significant digits."""
+    head = "| " + " | ".join(h for _, h in columns) + " |"
+    rule = "|" + "|".join(":---" if k in ("label", "window") else "---:" for k, _ in columns) + "|"
+    body = ["| " + " | ".join(_fmt(r[k]) for k, _ in columns) + " |" for r in rows]
+    return "\n".join([head, rule, *body]) + "\n"
+
+
+_CSV_FIELDS = ("scheme", "label", "window", "t0", "t1", "rms_e", "max_e", "peak_v", "tv_v",
+               "switching_rate", "Ts", "switch")
+
+
+def table_csv(rows: list[dict], path) -> Path:
+    """Write the rows as CSV with full float precision (``repr``); returns the path."""
+    path = Path(path)
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=_CSV_FIELDS, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (repr(float(r[k])) if isinstance(r[k], (float, np.floating)) else
+                            ("" if r[k] is None else r[k])) for k in _CSV_FIELDS})
+    return path
+
+
+def read_table_csv(path) -> list[dict]:
+    """Read a table written by :func:`table_csv` back (numbers as float)."""
+    num = {"t0", "t1", "rms_e", "max_e", "peak_v", "tv_v", "switching_rate"}
+    with Path(path).open(newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k in num:
+            r[k] = float(r[k])
+        r["Ts"] = float(r["Ts"]) if r["Ts"] else None
+    return rows
+
+
+# ---------------------------------------------------------------------------
+# verdict
+# ---------------------------------------------------------------------------
+def scenario_facts(params: PaperParams = PAPER) -> dict:
+    """Numbers that decide the comparison, from the parameters alone.
+
+    Keys: ``x_e0`` (x_d(0) − x(0)), ``sliding_poles`` (eig of A_n − b_n k,
+    Eq. (18)), ``slow_time_constant`` (1/min|Re λ|, s), ``fast_pole``,
+    ``cb`` (c·b_n), ``q``, ``max_abs_d`` is not here (it needs a run: see
+    :func:`theorem1_margin`).
+    """
+    chk = _gsmc.check_theorem1(params)
+    eig = np.asarray(chk.eigenvalues)
+    return dict(x_e0=initial_error(params), sliding_poles=eig,
+                slow_time_constant=float(1.0 / np.min(np.abs(eig.real))),
+                fast_pole=complex(eig[np.argmax(np.abs(eig))]), cb=float(chk.cb), q=params.q,
+                hurwitz=chk.hurwitz)
+
+
+def sliding_prediction(t, params: PaperParams = PAPER) -> np.ndarray:
+    """e(t) of ideal sliding from the scenario's x_e(0): first row of expm((A_n − b_n k)t)·x_e(0), Eq. (18)."""
+    return _gsmc.sliding_error_response(np.asarray(t, float), initial_error(params), params)[0]
+
+
+def theorem1_margin(result: SimResult, t0=None, t1=None) -> dict:
+    """Condition (2) of Theorem 1 along a DOB+GSMC run: is q > sup |d̃|, d̃ = d − d̂?
+
+    Returns ``q, sup_d_tilde, sup_d, fraction_above_q`` (share of samples with
+    |d̃| > q) and ``holds``.  Without a DOB, d̂ = 0 and d̃ = d.
+    """
+    m = result._window(t0, t1)
+    d = result.d[m]
+    dt = d - (result.d_hat[m] if result.d_hat is not None else 0.0)
+    q = result.params.q
+    sup = float(np.max(np.abs(dt)))
+    return dict(q=q, sup_d_tilde=sup, sup_d=float(np.max(np.abs(d))),
+                fraction_above_q=float(np.mean(np.abs(dt) > q)), holds=bool(q > sup))
+
+
+def ranking_holds(values: Mapping[str, float], order=PAPER_SCHEMES) -> bool:
+    """True iff values[order[0]] > values[order[1]] > ... (errors decrease along the paper's ranking)."""
+    v = [values[s] for s in order]
+    return all(a > b for a, b in zip(v, v[1:]))
+
+
+def verdict(results: Mapping[str, SimResult], windows=None, order=PAPER_SCHEMES) -> dict:
+    """Does "PID > PID+DOB > DOB+GSMC" (tracking error, largest first) hold, per window?
+
+    Returns
+    -------
+    dict
+        ``windows``: list of dicts with ``window`` (t0, t1), ``rms`` and
+        ``max`` (scheme → value), ``rms_holds``, ``max_holds``, ``holds``
+        (both), ``pairs`` ({"pid>pid+dob": bool, "pid+dob>dob+gsmc": bool}
+        for RMS), ``winner`` (scheme with the smallest RMS);
+        ``holds_in`` / ``fails_in``: the windows where it holds (both
+        metrics) or not; ``holds_everywhere``.
+    """
+    missing = [s for s in order if s not in results]
+    if missing:
+        raise ValueError(f"verdict needs runs of {order}; missing {missing}")
+    t_end = min(float(results[s].t[-1]) for s in order)
+    windows = default_windows(t_end) if windows is None else _check_windows(windows, t_end)
+    out = []
+    for t0, t1 in windows:
+        rms = {s: results[s].rms(t0, t1) for s in order}
+        mx = {s: results[s].max_abs(t0, t1) for s in order}
+        pairs = {f"{a}>{b}": bool(rms[a] > rms[b]) for a, b in zip(order, order[1:])}
+        rh, mh = ranking_holds(rms, order), ranking_holds(mx, order)
+        out.append(dict(window=(t0, t1), rms=rms, max=mx, rms_holds=rh, max_holds=mh, holds=rh and mh,
+                        pairs=pairs, winner=min(rms, key=rms.get)))
+    holds_in = [w["window"] for w in out if w["holds"]]
+    return dict(windows=out, holds_in=holds_in, fails_in=[w["window"] for w in out if not w["holds"]],
+                holds_everywhere=len(holds_in) == len(out))
+
+
+# ---------------------------------------------------------------------------
+# variants
+# ---------------------------------------------------------------------------
+@dataclass
+class Variant:
+    """A side-by-side rerun of the comparison with one choice changed."""
+
+    name: str                      #: short name
+    change: str                    #: what differs from the paper's scenario
+    results: dict                  #: scheme → SimResult
+    windows: tuple                 #: windows the verdict is taken over
+    verdict: dict                  #: :func:`verdict` of ``results`` over ``windows``
+    notes: dict = field(default_factory=dict)   #: numbers that explain the variant
+
+
+def lqr_within_limit(v_limit: float, t_final: float = 10.0, weights=(1e1, 1e2, 1e3, 1e4, 1e5, 1e6),
+                     params: PaperParams = PAPER, **opts) -> dict:
+    """The fastest LQR gain k = lqr(A_n, b_n, diag(Q11, 0, 0), 1) whose DOB+GSMC run keeps |v| ≤ v_limit.
+
+    The paper's k₁ = 0.3162 = √0.1 is the k₁ of this family with Q11 = 0.1;
+    larger Q11 gives faster sliding poles and a larger initial kick of v.
+    Returns ``Q11, k, poles, peak_v, result`` of the largest admissible
+    weight (``None`` values if none is admissible) and ``tried``
+    (Q11 → peak |v|).
+    """
+    best, tried = None, {}
+    for w in sorted(weights):
+        k = tuple(float(x) for x in _gsmc.lqr_gain(params, Q=(w, 0.0, 0.0), R=1.0))
+        r = simulate("dob+gsmc", t_final, params=params, k=k, **opts)
+        peak = r.max_abs(signal="v")
+        tried[w] = peak
+        if peak <= v_limit:
+            best = dict(Q11=w, k=k, poles=np.linalg.eigvals(_gsmc.closed_loop_matrix(params, k)),
+                        peak_v=peak, result=r)
+    if best is None:
+        best = dict(Q11=None, k=None, poles=None, peak_v=None, result=None)
+    best["tried"] = tried
+    best["v_limit"] = float(v_limit)
+    return best
+
+
+def variants(base: Mapping[str, SimResult] | None = None, t_final: float = 10.0, Ts: float = DEFAULT_TS,
+             v_limit: float | None = None, progress: Callable[[str], None] | None = None) -> dict:
+    """Rerun the comparison under the choices that decide the ranking.
+
+    Variants (name → :class:`Variant`):
+
+    ``paper``
+        As stated: x(0) = [0.5°, 0, 0], the paper's k, continuous sgn.
+    ``x0 matched``
+        x(0) = x_d(0) = [0, 2π·A·f, 0], so x_e(0) = 0.
+    ``velocity matched``
+        x(0) = [0.5°, ẏ_d(0), 0]: only the initial velocity matched, the
+        paper's 0.5° offset kept (separates the two mismatches).
+    ``faster k``
+        k from LQR with Q = diag(Q11, 0, 0), R = 1, the largest Q11 on a grid
+        whose DOB+GSMC run stays within ``v_limit`` (default: the peak |v| of
+        the paper's PID run: an actuator sized for the baseline);
+        PID and PID+DOB are the paper runs.
+    ``late window``
+        The paper runs, judged over the last 2 s only (steady state).
+    ``digital sgn``
+        All three controllers digital at ``Ts`` (ZOH), sgn(s) sampled.
+
+    ``base`` (the paper runs, from :func:`run_paper_scenario`) is reused if
+    given; every other run is memoised by :func:`simulate`.
+    """
+    say = progress or (lambda msg: None)
+    if base is None:
+        base = run_paper_scenario(t_final, PAPER_SCHEMES)
+    base = {s: base[s] for s in PAPER_SCHEMES}
+    t_final = min(float(r.t[-1]) for r in base.values())
+    wins = default_windows(t_final)
+    out = {}
+
+    def add(name, change, results, windows=wins, **notes):
+        out[name] = Variant(name, change, results, windows, verdict(results, windows), notes)
+        say(f"variant '{name}': ranking holds in {out[name].verdict['holds_in'] or 'no window'}")
+
+    add("paper", "as stated: x(0) = [0.5°, 0, 0], the paper's k, continuous sgn", base)
+
+    x0m = matched_x0(PAPER)
+    add("x0 matched", f"x(0) = x_d(0) = [{x0m[0]:g}, {x0m[1]:.4g}, {x0m[2]:g}]",
+        {s: simulate(s, t_final, x0=x0m) for s in PAPER_SCHEMES}, x0=x0m)
+
+    x0v = (PAPER.x0[0], x0m[1], PAPER.x0[2])
+    add("velocity matched", f"x(0) = [{x0v[0]:g}, {x0v[1]:.4g}, {x0v[2]:g}] (the 0.5° offset kept)",
+        {s: simulate(s, t_final, x0=x0v) for s in PAPER_SCHEMES}, x0=x0v)
+
+    limit = float(base["pid"].max_abs(signal="v")) if v_limit is None else float(v_limit)
+    fast = lqr_within_limit(limit, t_final)
+    if fast["result"] is not None:
+        poles = ", ".join(f"{p:.4g}" for p in fast["poles"])
+        add("faster k", f"k = LQR(Q = diag({fast['Q11']:g}, 0, 0), R = 1) = "
+            f"[{', '.join(f'{x:.4g}' for x in fast['k'])}], poles {poles}; peak |v| ≤ {limit:.4g} V",
+            {"pid": base["pid"], "pid+dob": base["pid+dob"], "dob+gsmc": fast["result"]},
+            Q11=fast["Q11"], k=fast["k"], poles=fast["poles"], peak_v=fast["peak_v"], v_limit=limit,
+            tried=fast["tried"])
+    else:
+        say(f"variant 'faster k': no LQR weight keeps |v| ≤ {limit:.4g} V")
+
+    late = ((max(0.0, t_final - 2.0), t_final),)
+    add("late window", f"the paper runs judged over {late[0][0]:g}-{late[0][1]:g} s only", base, late)
+
+    add("digital sgn", f"all controllers digital, ZOH at Ts = {Ts:g} s",
+        {s: simulate(s, t_final, Ts=Ts) for s in PAPER_SCHEMES}, Ts=Ts)
+    return out
+
+
+def variants_rows(vars_: Mapping[str, Variant]) -> list[dict]:
+    """One row per variant and window: RMS of each scheme and whether the ranking holds."""
+    rows = []
+    for v in vars_.values():
+        for w in v.verdict["windows"]:
+            row = dict(variant=v.name, change=v.change, window=_window_label(*w["window"]))
+            for s in PAPER_SCHEMES:
+                row[f"rms_{s}"] = w["rms"][s]
+                row[f"max_{s}"] = w["max"][s]
+            row.update(rms_holds=w["rms_holds"], max_holds=w["max_holds"], holds=w["holds"])
+            rows.append(row)
+    return rows
+
+
+def variants_markdown(vars_: Mapping[str, Variant]) -> str:
+    """Side-by-side Markdown table of :func:`variants_rows`."""
+    cols = ([("variant", "Variant"), ("window", "Window [s]")]
+            + [(f"rms_{s}", f"RMS e {LABELS[s]} [deg]") for s in PAPER_SCHEMES]
+            + [("rms_holds", "ranking (RMS)"), ("max_holds", "ranking (max)")])
+    rows = []
+    for r in variants_rows(vars_):
+        rows.append({**r, "rms_holds": "holds" if r["rms_holds"] else "fails",
+                     "max_holds": "holds" if r["max_holds"] else "fails"})
+    head = "| " + " | ".join(h for _, h in cols) + " |"
+    rule = "|" + "|".join(":---" if k in ("variant", "window") else "---:" for k, _ in cols) + "|"
+    body = ["| " + " | ".join(_fmt(r[k]) for k, _ in cols) + " |" for r in rows]
+    return "\n".join([head, rule, *body]) + "\n"
+
+
+# ---------------------------------------------------------------------------
+# chattering (Figure 4)
+# ---------------------------------------------------------------------------
+def deadbeat_phi(Ts: float, params: PaperParams = PAPER) -> float:
+    """Boundary-layer width φ = c·b_n·q·Ts that makes the sampled layer dynamics deadbeat.
+
+    Inside the layer w = s/φ and, per sample, s changes by −c·b_n·q·Ts·(s/φ)
+    (plus the disturbance), so s⁺ ≈ (1 − c·b_n·q·Ts/φ)·s: the layer is
+    stable for φ > c·b_n·q·Ts/2 and deadbeat (the discrete analogue of the
+    equivalent control) for φ = c·b_n·q·Ts.  Smaller φ makes the sampled
+    layer ring at the Nyquist rate; larger φ only widens the layer.
+    """
+    if not (np.isfinite(Ts) and Ts > 0):
+        raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
+    _, b = _gsmc.nominal_state_matrices(params)
+    return float(np.asarray(params.c) @ b * params.q * Ts)
+
+
+def chattering(base: SimResult | None = None, t_final: float = 10.0, Ts: float = DEFAULT_TS,
+               phi: float | None = None, progress: Callable[[str], None] | None = None) -> dict:
+    """DOB+GSMC controller output v under four realisations of sgn(s) (Figure 4).
+
+    Keys (in this order): ``relay`` (the continuous-time run with sgn held
+    per integration step: ``base`` if given), ``eq`` (a: ideal sliding, the
+    equivalent control), ``digital`` (b: sgn sampled at ``Ts``), ``sat``
+    (c: boundary layer sat(s/φ) at the same ``Ts``; φ defaults to
+    :func:`deadbeat_phi`).  Values are ``(label, SimResult)``.
+    """
+    say = progress or (lambda msg: None)
+    crit = critical_sample_time("dob+gsmc")
+    if not Ts < crit:
+        raise ValueError(f"Ts = {Ts:g} s is not below the critical sample time {crit:.4g} s of the DOB+GSMC loop")
+    phi = deadbeat_phi(Ts) if phi is None else float(phi)
+    if base is None:
+        base = simulate("dob+gsmc", t_final)
+    t_final = float(base.t[-1])
+    out = {"relay": (f"relay sgn(s), continuous (held per step h = {base.h:g} s)", base)}
+    t = time.perf_counter()
+    out["eq"] = ("(a) ideal sliding: equivalent control", simulate("dob+gsmc", t_final, switch="eq"))
+    out["digital"] = (f"(b) digital sgn(s), Ts = {Ts:g} s", simulate("dob+gsmc", t_final, Ts=Ts))
+    out["sat"] = (f"(c) boundary layer sat(s/φ), φ = {phi:.3g}, Ts = {Ts:g} s",
+                  simulate("dob+gsmc", t_final, Ts=Ts, switch="sat", phi=phi))
+    say(f"simulated DOB+GSMC chattering variants (eq, digital sgn, boundary layer) in "
+        f"{time.perf_counter() - t:.2f} s")
+    return out
+
+
+def chattering_rows(chat: Mapping[str, tuple], window=None) -> list[dict]:
+    """Chattering measures of v over ``window`` (default the last 2 s) for each variant.
+
+    ``hf_rms`` is the RMS of v − v_eq (v of the equivalent-control run
+    interpolated onto the variant's time grid): the part of v that ideal
+    sliding does not have.
+    """
+    r_eq = chat["eq"][1]
+    t_end = min(float(r.t[-1]) for _, r in chat.values())
+    (t0, t1), = _check_windows([window or (max(0.0, t_end - 2.0), t_end)], t_end)
+    rows = []
+    for key, (label, r) in chat.items():
+        m = r._window(t0, t1)
+        dv = r.v[m] - np.interp(r.t[m], r_eq.t, r_eq.v)
+        rows.append(dict(key=key, label=label, window=_window_label(t0, t1),
+                         rms_e=r.rms(t0, t1), max_e=r.max_abs(t0, t1), peak_v=r.max_abs(t0, t1, signal="v"),
+                         rms_v=r.rms(t0, t1, signal="v"), tv_v=r.total_variation(t0, t1),
+                         switching_rate=r.switching_rate(t0, t1),
+                         hf_rms=float(np.sqrt(np.mean(dv**2))), hf_peak=float(np.max(np.abs(dv)))))
+    return rows
+
+
+def chattering_markdown(rows: list[dict]) -> str:
+    """Markdown table of :func:`chattering_rows`."""
+    cols = [("label", "Realisation of sgn(s)"), ("window", "Window [s]"), ("rms_e", "RMS e [deg]"),
+            ("peak_v", "peak |v| [V]"), ("tv_v", "TV(v) [V]"), ("switching_rate", "sign changes [1/s]"),
+            ("hf_rms", "RMS(v − v_eq) [V]"), ("hf_peak", "max|v − v_eq| [V]")]
+    head = "| " + " | ".join(h for _, h in cols) + " |"
+    rule = "|" + "|".join(":---" if k in ("label", "window") else "---:" for k, _ in cols) + "|"
+    body = ["| " + " | ".join(_fmt(r[k]) for k, _ in cols) + " |" for r in rows]
+    return "\n".join([head, rule, *body]) + "\n"
+
+
+# ---------------------------------------------------------------------------
+# figures
+# ---------------------------------------------------------------------------
+def _span(results) -> float:
+    return min(float(r.t[-1]) for r in results.values())
+
+
+def figure2(results: Mapping[str, SimResult], zoom=(0.0, 2.0)) -> Figure:
+    """Figure 2 (rebuilt): y_d and y of each scheme; full span and a zoom window."""
+    t_end = _span(results)
+    zoom = _check_windows([zoom], t_end)[0] if zoom is not None else None
+    panels = [(0.0, t_end)] + ([zoom] if zoom is not None and zoom != (0.0, t_end) else [])
+    fig = Figure(figsize=(9.0, 3.6 if len(panels) == 1 else 6.4), layout="constrained")
+    axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
+    r0 = next(iter(results.values()))
+    for ax, (t0, t1) in zip(axes, panels):
+        m = (r0.t >= t0) & (r0.t <= t1)
+        ax.plot(r0.t[m], r0.yd[m], color="k", lw=2.2, alpha=0.35, label="$y_d$ (reference)")
+        for sc, r in results.items():
+            m = (r.t >= t0) & (r.t <= t1)
+            ax.plot(r.t[m], r.y[m], color=_COLORS.get(sc), lw=1.1, label=f"$y$, {LABELS.get(sc, sc)}")
+        ax.set_xlim(t0, t1)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("angle [deg]")
+        ax.grid(alpha=0.3)
+    axes[0].set_title("Figure 2 (rebuilt): position tracking, 10° 1 Hz sine, x(0) = "
+                      f"[{r0.params.x0[0]:g}°, {r0.params.x0[1]:.3g}°/s, {r0.params.x0[2]:g}°/s²]")
+    if len(panels) > 1:
+        axes[1].set_title(f"zoom {panels[1][0]:g}-{panels[1][1]:g} s")
+    axes[0].legend(loc="upper right", fontsize=8, ncol=2)
+    return fig
+
+
+def figure3(results: Mapping[str, SimResult]) -> Figure:
+    """Figure 3 (rebuilt): tracking error e = y_d − y of each scheme, linear and log |e|."""
+    t_end = _span(results)
+    fig = Figure(figsize=(9.0, 6.4), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for sc, r in results.items():
+        ax1.plot(r.t, r.e, color=_COLORS.get(sc), lw=1.0, label=LABELS.get(sc, sc))
+        ax2.semilogy(r.t, np.maximum(np.abs(r.e), 1e-6), color=_COLORS.get(sc), lw=0.8,
+                     label=LABELS.get(sc, sc))
+    ax1.set_ylabel("e = $y_d - y$ [deg]")
+    ax2.set_ylabel("|e| [deg] (log)")
+    ax2.set_xlabel("t [s]")
+    ax2.set_xlim(0, t_end)
+    ax2.set_ylim(bottom=1e-4)
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3, which="both")
+    ax1.legend(loc="upper right", fontsize=8)
+    ax1.set_title("Figure 3 (rebuilt): tracking errors")
+    return fig
+
+
+def figure4(data, zoom=None) -> Figure:
+    """Figure 4 (rebuilt): the DOB+GSMC controller output v = u − d̂ (Eq. (19)).
+
+    Parameters
+    ----------
+    data : mapping
+        Either scheme → SimResult (e.g. from :func:`run_paper_scenario`;
+        its ``"dob+gsmc"`` run is shown) or the output of :func:`chattering`
+        (key → (label, SimResult)): one row of panels per realisation.
+    zoom : (t0, t1), optional
+        Zoom window in steady tracking (default 20 ms centred 1 s before the end).
+    """
+    if not data:
+        raise ValueError("figure4 needs at least one run")
+    if all(isinstance(v, SimResult) for v in data.values()):
+        if "dob+gsmc" not in data:
+            raise ValueError("figure4 shows the DOB+GSMC controller output: pass a 'dob+gsmc' run")
+        r = data["dob+gsmc"]
+        sw = r.options.get("switch", "sgn")
+        mode = "continuous" if r.Ts is None else f"Ts = {r.Ts:g} s"
+        rows = [(f"DOB+GSMC, switch = {sw}, {mode}", r)]
+    else:
+        rows = list(data.values())
+    t_end = min(float(r.t[-1]) for _, r in rows)
+    if zoom is None:
+        c = max(t_end - 1.0, t_end / 2)
+        zoom = (max(0.0, c - 0.01), min(t_end, c + 0.01))
+    zoom = _check_windows([zoom], t_end)[0]
+    fig = Figure(figsize=(10.0, 1.0 + 2.1 * len(rows)), layout="constrained")
+    axes = fig.subplots(len(rows), 2, squeeze=False, gridspec_kw=dict(width_ratios=(2.2, 1)))
+    for (label, r), (axl, axr) in zip(rows, axes):
+        axl.plot(r.t, r.v, lw=0.5, color="tab:blue")
+        axl.set_xlim(0, t_end)
+        axl.set_ylabel("v [V]")
+        axl.set_title(label, fontsize=9, loc="left")
+        m = (r.t >= zoom[0]) & (r.t <= zoom[1])
+        axr.plot(r.t[m], r.v[m], lw=0.8, color="tab:blue", drawstyle="steps-post")
+        axr.set_xlim(*zoom)
+        axr.set_title(f"zoom {zoom[0]:g}-{zoom[1]:g} s", fontsize=9)
+        for ax in (axl, axr):
+            ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1, 1].set_xlabel("t [s]")
+    fig.suptitle("Figure 4 (rebuilt): DOB+GSMC controller output v = u − d̂ (Eq. (19))")
+    return fig
+
+
+# ---------------------------------------------------------------------------
+# files
+# ---------------------------------------------------------------------------
+def write_outputs(out_dir, results: Mapping[str, SimResult], rows: list[dict], fig4_data=None,
+                  zoom=(0.0, 2.0), progress: Callable[[str], None] | None = None) -> list[Path]:
+    """Write Figures 2-4 (PNG and SVG) and the table (CSV and Markdown) into ``out_dir``.
+
+    Files: ``figure2_tracking``, ``figure3_errors``, ``figure4_controller_output``
+    (each ``.png`` and ``.svg``), ``table.csv``, ``table.md``.  Returns the paths.
+    """
+    say = progress or (lambda msg: None)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    figs = [("figure2_tracking", lambda: figure2(results, zoom=zoom)),
+            ("figure3_errors", lambda: figure3(results)),
+            ("figure4_controller_output", lambda: figure4(fig4_data if fig4_data is not None else results))]
+    for name, make in figs:
+        fig = make()
+        for ext in ("png", "svg"):
+            p = out / f"{name}.{ext}"
+            fig.savefig(p, dpi=120)
+            written.append(p)
+        say(f"wrote {out / name}.png and .svg")
+    written.append(table_csv(rows, out / "table.csv"))
+    md = out / "table.md"
+    md.write_text("# Sec. 4 comparison: tracking error and control effort\n\n" + table_markdown(rows),
+                  encoding="utf-8")
+    written.append(md)
+    say(f"wrote {out / 'table.csv'} and {md}")
+    return written

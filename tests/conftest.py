@@ -1,0 +1,70 @@
+"""Shared pytest fixtures.
+
+Other fixtures may be added above or below the delimited browser block.
+"""
+from __future__ import annotations
+
+# ============================================================================
+# >>> browser fixtures (tests/test_browser.py; helpers in tests/browser_support.py)
+# ============================================================================
+import os
+
+import pytest
+
+import browser_support as bs
+
+
+def _skip_or_fail_without_browser() -> None:
+    """Skip with instructions when chromium is missing -- but never skip in CI."""
+    if bs.browser_available():
+        return
+    if os.environ.get("CI"):
+        pytest.fail(f"CI is set, so browser tests must run: {bs.MISSING_BROWSER_MESSAGE} "
+                    f"(looked for {bs.CHROMIUM} and {bs.CHROMEDRIVER})", pytrace=False)
+    pytest.skip(bs.MISSING_BROWSER_MESSAGE)
+
+
+@pytest.fixture(scope="session")
+def book_html_dir():
+    """book/_build/html; fails (never skips) when the book has not been built."""
+    index = bs.BOOK_HTML / "index.html"
+    if not index.is_file():
+        pytest.fail(f"{index} is missing: build the book first with `bash scripts/build_book.sh` "
+                    "(scripts/test.sh does it for you)", pytrace=False)
+    return bs.BOOK_HTML
+
+
+@pytest.fixture(scope="session")
+def chromium(tmp_path_factory):
+    """A headless Debian chromium (selenium + chromedriver) with a fresh profile, for the session."""
+    _skip_or_fail_without_browser()
+    driver = bs.make_driver(tmp_path_factory.mktemp("chromium-profile"))
+    try:
+        yield driver
+    finally:
+        driver.quit()
+
+
+@pytest.fixture(scope="session")
+def book_url(book_html_dir):
+    """Base URL (trailing /) of book/_build/html served on 127.0.0.1 at a random port."""
+    with bs.serve_directory(book_html_dir) as url:
+        yield url
+
+
+@pytest.fixture(scope="session")
+def artifacts_dir():
+    """tests/artifacts/ (git-ignored): screenshots of every page."""
+    bs.ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    return bs.ARTIFACTS
+
+
+@pytest.fixture
+def slider_frame_check():
+    """``check(driver, container)``: move the ``<input type=range>`` inside a
+    ``[data-ehdob-frames]`` container and assert the displayed frame changed
+    (see ``browser_support.assert_slider_changes_frame``)."""
+    return bs.assert_slider_changes_frame
+# ============================================================================
+# <<< browser fixtures
+# ============================================================================

@@ -1,0 +1,145 @@
+"""The built book in a real browser, offline.
+
+Serves book/_build/html on 127.0.0.1 and drives Debian's headless chromium
+(every other host unresolvable).  For every page of book/_toc.yml: no failed
+request, no request leaving the local server, no console error, all math
+rendered by MathJax (no raw TeX left), every <img> loaded with a non-zero
+size, every ipywidget rendered; a full-page screenshot goes to tests/artifacts/.
+
+The self-tests at the end prove that these checks can fail.
+"""
+from __future__ import annotations
+
+import re
+
+import pytest
+
+import browser_support as bs
+
+PAGES = bs.toc_pages()
+
+
+def _artifact_name(docname: str) -> str:
+    return docname.replace("/", "__") + ".png"
+
+
+# ----------------------------------------------------------------------------- static (no browser)
+REMOTE_ASSET = re.compile(r"<(?:script|link|img|iframe)\b[^>]*\b(?:src|href)=[\"'](?:https?:)?//", re.I)
+
+
+def test_no_remote_scripts_styles_or_images(book_html_dir):
+    """No <script>, <link>, <img> or <iframe> of the built HTML points off the machine."""
+    offenders = {}
+    for html in sorted(book_html_dir.rglob("*.html")):
+        hits = [m.group(0) for m in REMOTE_ASSET.finditer(html.read_text(encoding="utf8", errors="replace"))]
+        if hits:
+            offenders[str(html.relative_to(book_html_dir))] = hits[:5]
+    assert not offenders, f"remote assets in the built HTML: {offenders}"
+
+
+def test_every_toc_page_was_built(book_html_dir):
+    missing = [d for d in PAGES if not (book_html_dir / f"{d}.html").is_file()]
+    assert not missing, f"pages in book/_toc.yml without HTML (rebuild with scripts/build_book.sh): {missing}"
+
+
+# ----------------------------------------------------------------------------- per page, in chromium
+@pytest.mark.browser
+@pytest.mark.parametrize("docname", PAGES)
+def test_page_renders_offline(docname, chromium, book_url, book_html_dir, artifacts_dir):
+    assert (book_html_dir / f"{docname}.html").is_file(), f"{docname}.html not built: run scripts/build_book.sh"
+    rep = bs.load_page(chromium, f"{book_url}{docname}.html", book_url)
+    shot = bs.save_full_screenshot(chromium, artifacts_dir / _artifact_name(docname))
+
+    problems = []
+    if rep.foreign_requests:
+        problems.append(f"requests leaving the local server (the book must work offline): {rep.foreign_requests}")
+    if rep.failed_requests:
+        problems.append(f"failed requests: {rep.failed_requests}")
+    if rep.console_errors:
+        problems.append(f"console errors: {rep.console_errors}")
+    if rep.math_unrendered:
+        problems.append(f"{rep.math_unrendered} of {rep.math_elements} math elements not typeset by MathJax")
+    if rep.math_elements and not rep.mjx_containers:
+        problems.append("page has math but no mjx-container: MathJax did not run")
+    if rep.raw_tex:
+        problems.append(f"raw TeX left in the page text: {rep.raw_tex}")
+    if rep.broken_images:
+        problems.append(f"images missing or empty: {rep.broken_images}")
+    if rep.widgets_rendered != rep.widget_views:
+        problems.append(f"only {rep.widgets_rendered} of {rep.widget_views} ipywidgets rendered")
+    assert not problems, f"{docname} (screenshot {shot}):\n  " + "\n  ".join(problems)
+
+
+@pytest.mark.browser
+def test_interactive_figures_change_frame(chromium, book_url, book_html_dir, artifacts_dir, slider_frame_check):
+    """Every kernel-free interactive figure (``[data-ehdob-frames]``) reacts to its slider."""
+    pages = [d for d in PAGES
+             if (book_html_dir / f"{d}.html").is_file()
+             and "data-ehdob-frames" in (book_html_dir / f"{d}.html").read_text(encoding="utf8")]
+    if not pages:
+        pytest.skip("no page with a data-ehdob-frames interactive figure yet (the interactive-tuning chapter adds it)")
+    for docname in pages:
+        rep = bs.load_page(chromium, f"{book_url}{docname}.html", book_url)
+        assert not rep.console_errors, f"{docname}: console errors {rep.console_errors}"
+        containers = bs.find_frame_sliders(chromium)
+        assert containers, f"{docname}.html mentions data-ehdob-frames but no such element is in the DOM"
+        for i, container in enumerate(containers):
+            slider_frame_check(chromium, container)
+            container.screenshot(str(artifacts_dir / _artifact_name(f"{docname}-frames-{i}")))
+
+
+# ----------------------------------------------------------------------------- self-tests of the checks
+SELFTEST_BAD_PAGE = r"""<!doctype html><html><head><meta charset="utf-8">
+<link rel="icon" href="data:,">
+<script src="https://cdn.jsdelivr.net/npm/nothing@1/nothing.js"></script>
+</head><body>
+<p>raw math left: \frac{a}{b}</p>
+<img src="missing.png" alt="missing">
+<script>console.error("injected console error");</script>
+</body></html>
+"""
+
+_SVG = ("data:image/svg+xml;utf8,<svg xmlns='http://www.w3.org/2000/svg' width='120' height='60'>"
+        "<rect width='120' height='60' fill='{}'/></svg>")
+SELFTEST_FRAMES_PAGE = """<!doctype html><html><head><meta charset="utf-8"><link rel="icon" href="data:,"></head><body>
+<div id="good" data-ehdob-frames="3" style="width:200px;padding:8px">
+  <input type="range" min="0" max="2" step="1" value="0">
+  <img src="{f0}" width="120" height="60" alt="frame">
+</div>
+<div id="stuck" data-ehdob-frames="3" style="width:200px;padding:8px">
+  <input type="range" min="0" max="2" step="1" value="0" style="display:none">
+  <img src="{f0}" width="120" height="60" alt="frame">
+</div>
+<script>
+const frames = [{frames}];
+const good = document.querySelector('#good');
+good.querySelector('input').addEventListener('input', e => {{ good.querySelector('img').src = frames[+e.target.value]; }});
+</script></body></html>
+"""
+
+
+@pytest.mark.browser
+def test_selftest_page_checks_catch_breakage(chromium, tmp_path):
+    (tmp_path / "bad.html").write_text(SELFTEST_BAD_PAGE, encoding="utf8")
+    with bs.serve_directory(tmp_path) as url:
+        rep = bs.load_page(chromium, url + "bad.html", url)
+    assert any("cdn.jsdelivr.net" in r for r in rep.foreign_requests), rep
+    assert any("missing.png" in r for r in rep.failed_requests), rep
+    assert any("injected console error" in e for e in rep.console_errors), rep
+    assert rep.raw_tex, rep
+    assert rep.broken_images, rep
+
+
+@pytest.mark.browser
+def test_selftest_slider_check(chromium, tmp_path):
+    colours = ["red", "green", "blue"]
+    frames = [_SVG.format(c) for c in colours]
+    page = SELFTEST_FRAMES_PAGE.format(f0=frames[0], frames=",".join(f'"{f}"' for f in frames))
+    (tmp_path / "frames.html").write_text(page, encoding="utf8")
+    with bs.serve_directory(tmp_path) as url:
+        bs.load_page(chromium, url + "frames.html", url)
+        good, stuck = bs.find_frame_sliders(chromium)
+        result = bs.assert_slider_changes_frame(chromium, good)
+        assert result["value_after"] != result["value_before"]
+        with pytest.raises(Exception):   # hidden slider that drives nothing: must not pass
+            bs.assert_slider_changes_frame(chromium, stuck, timeout=1.0)

@@ -1,0 +1,189 @@
+"""Closed-loop simulator (issue #3): independent cross-checks, theory, convergence, errors."""
+import numpy as np
+import pytest
+import control as ct
+
+import ehdob_core as eh
+from ehdob_core import gsmc
+from ehdob_core.params import PAPER
+from ehdob_core.simulate import DEFAULT_H, closed_loop_system, _initial_state
+
+from ivp_reference import ivp_simulate
+
+TOL_DEG = 1e-3
+
+
+@pytest.mark.parametrize("scheme,kw", [
+    ("pid", {}), ("pid+dob", {}),
+    ("gsmc", dict(switch="sat", phi=2.0)), ("dob+gsmc", dict(switch="sat", phi=2.0)),
+])
+def test_against_independent_solve_ivp(scheme, kw):
+    r = eh.simulate(scheme, 2.0, **kw)
+    t_eval = r.t[::20]
+    t_ivp, y_ivp = ivp_simulate(scheme, PAPER, t_eval, phi=kw.get("phi"))
+    y = np.interp(t_ivp, r.t, r.y)
+    err = np.max(np.abs(y - y_ivp))
+    assert err <= TOL_DEG, f"{scheme}: max |Δy| = {err:.2e} deg"
+    assert np.ptp(y) > 15    # a real tracking run, not a trivial one
+
+
+def test_ivp_reference_is_sensitive_to_the_model():
+    # the cross-check can fail: a 1 % gain change moves the solution by more than the tolerance
+    r = eh.simulate("pid", 2.0, K_a=PAPER.K_a * 1.01)
+    t_ivp, y_ivp = ivp_simulate("pid", PAPER, r.t[::50])
+    assert np.max(np.abs(np.interp(t_ivp, r.t, r.y) - y_ivp)) > 5 * TOL_DEG
+
+
+@pytest.mark.parametrize("switch", ["sgn", "eq"])
+def test_ideal_sliding_follows_eq18(switch):
+    p = PAPER.nominal_as_actual()
+    r = eh.simulate("dob+gsmc", 2.0, load="none", switch=switch, params=p)
+    x_e0 = np.array([0.0, 2 * np.pi * p.amplitude * p.frequency, 0.0]) - np.array(p.x0)
+    e_pred = gsmc.sliding_error_response(r.t, x_e0, p)[0]
+    err = np.max(np.abs(r.e - e_pred))
+    assert err <= TOL_DEG, f"max |e − e_(18)| = {err:.2e} deg"
+    assert np.max(np.abs(r.e)) > 5        # the slow poles really give a large error to follow
+    assert np.max(np.abs(r.d_hat)) < 1e-3  # G_p = G_n, no load: nothing to observe
+
+
+def test_equivalent_control_is_smooth_and_matches_sgn_average():
+    # q = 10 > max|d̃| (≈ 6 at the friction reversals), so condition (2) holds and the loop slides
+    r_eq = eh.simulate("dob+gsmc", 2.0, switch="eq", q=10.0)
+    r_sg = eh.simulate("dob+gsmc", 2.0, switch="sgn", q=10.0)
+    assert np.max(np.abs(r_eq.d - r_eq.d_hat)) < 10.0
+    assert np.mean(np.abs(r_eq.w) < 1) > 0.999
+    assert r_sg.switching_rate(0.5, 2.0) > 1000               # the relay chatters at the step rate
+    assert r_eq.total_variation(0.5, 2.0) < 0.05 * r_sg.total_variation(0.5, 2.0)
+    # a moving average of the relay's w is the equivalent control
+    n = 50
+    avg = np.convolve(r_sg.w, np.ones(n) / n, mode="same")
+    m = (r_sg.t > 0.1) & (r_sg.t < 1.9)
+    dev = np.abs(avg[m] - r_eq.w[m])     # (the average smears the fast jumps at friction reversals)
+    assert dev.mean() < 0.02 and np.sqrt(np.mean(dev**2)) < 0.05
+    assert np.max(np.abs(r_eq.y - r_sg.y)) < TOL_DEG
+    assert np.max(np.abs(r_eq.s)) < 1e-6 < np.max(np.abs(r_sg.s))
+
+
+def test_paper_q_is_below_the_unobserved_disturbance():
+    # Theorem 1's condition (2), q > |d̃|, fails with the paper's q = 0.5: at each friction
+    # reversal d̃ = d − d̂ jumps by ≈ 2·M_f0 before the DOB catches up, and sliding is lost.
+    r = eh.simulate("dob+gsmc", 2.0, switch="eq")
+    d_tilde = r.d - r.d_hat
+    assert np.max(np.abs(d_tilde)) > 5 * PAPER.q
+    assert np.mean(np.abs(r.w) < 1) < 0.9
+    assert np.max(np.abs(r.s)) > 100
+
+
+@pytest.mark.parametrize("scheme", ["pid", "pid+dob"])
+def test_linear_loop_matches_forced_response(scheme):
+    r = eh.simulate(scheme, 1.0, load="linear")
+    sys = closed_loop_system(scheme, PAPER, "linear")
+    R = eh.SineReference()(r.t)
+    x0 = np.array(PAPER.x0)
+    s0 = float(np.dot(PAPER.c, R[:3, 0] - x0))
+    U = np.vstack([R, np.full(r.t.size, s0), np.zeros((2, r.t.size))])
+    z0 = _initial_state(scheme, PAPER, x0, "velocity", 1000.0, R[:, 0])
+    resp = ct.forced_response(sys, r.t, U, X0=z0)
+    y_ct = resp.outputs[0]
+    assert np.max(np.abs(y_ct - r.y)) < 1e-6
+    assert np.max(np.abs(resp.outputs[4] - r.v)) < 1e-6
+
+
+@pytest.mark.parametrize("scheme,kw", [("pid", {}), ("pid+dob", {}), ("dob+gsmc", {}),
+                                       ("dob+gsmc", dict(switch="sat", phi=2.0))])
+def test_halving_the_step_changes_less_than_tolerance(scheme, kw):
+    r1 = eh.simulate(scheme, 2.0, h=DEFAULT_H, **kw)
+    r2 = eh.simulate(scheme, 2.0, h=DEFAULT_H / 2, **kw)
+    diff = np.max(np.abs(r1.y - r2.y[::2]))
+    assert diff < TOL_DEG / 2, f"{scheme}: halving h changed y by {diff:.2e} deg"
+
+
+def test_result_records_method_and_step():
+    r = eh.simulate("pid")
+    assert r.h == DEFAULT_H and "expm" in r.method and r.Ts is None
+    rd = eh.simulate("pid+dob", Ts=1e-3)
+    assert rd.Ts == 1e-3 and "ZOH" in rd.method and rd.h <= DEFAULT_H
+
+
+def test_signals_consistent():
+    r = eh.simulate("dob+gsmc", 1.0)
+    np.testing.assert_allclose(r.v, r.u - r.d_hat, atol=1e-9)              # Eq. (19)
+    np.testing.assert_allclose(r.e, r.yd - r.y)
+    assert r.s[0] == pytest.approx(0.0, abs=1e-12)                          # s(0) = 0
+    d = eh.plant.equivalent_disturbance(r.y, r.ydot, r.yddot)
+    m = r.ydot != 0
+    np.testing.assert_allclose(r.d[m], d[m], atol=1e-9)
+    assert eh.simulate("pid").d_hat is None and eh.simulate("pid").s is None
+
+
+def test_windows_metrics():
+    r = eh.simulate("pid", 2.0)
+    assert r.rms(1, 2) == pytest.approx(np.sqrt(np.trapezoid(r.e[r.t >= 1] ** 2, r.t[r.t >= 1])), rel=1e-9)
+    assert r.max_abs(0, 2) >= r.rms(0, 2) > 0
+    with pytest.raises(ValueError, match="outside the simulated span"):
+        r.rms(0, 3)
+    with pytest.raises(ValueError, match="t0 ≤ t1"):
+        r.rms(1.5, 1.0)
+
+
+def test_digital_controller_tends_to_continuous():
+    rc = eh.simulate("pid+dob", 1.0)
+    rd = eh.simulate("pid+dob", 1.0, Ts=1e-4)
+    assert np.max(np.abs(rd.y - rc.y)) < 0.01
+    rs = eh.simulate("pid+dob", 1.0, Ts=2e-3)
+    assert np.max(np.abs(rs.y - rc.y)) > np.max(np.abs(rd.y - rc.y))
+
+
+def test_sample_time_too_long_is_a_value_error():
+    tc = eh.critical_sample_time("dob+gsmc")
+    assert 1e-5 < tc < 1e-3
+    assert eh.sampled_spectral_radius("dob+gsmc", 0.95 * tc) < 1 < eh.sampled_spectral_radius("dob+gsmc", 1.05 * tc)
+    r = eh.simulate("dob+gsmc", 0.5, Ts=0.9 * tc)
+    assert np.all(np.isfinite(r.y)) and np.max(np.abs(r.e)) < 50
+    with pytest.raises(ValueError, match=r"Ts = .* too long for the dob\+gsmc loop.*stable for Ts <"):
+        eh.simulate("dob+gsmc", 0.5, Ts=1.1 * tc)
+
+
+def test_divergence_is_reported():
+    grow = (lambda t: np.exp(8 * t), lambda t: 8 * np.exp(8 * t), lambda t: 64 * np.exp(8 * t),
+            lambda t: 512 * np.exp(8 * t))
+    with pytest.raises(eh.SimulationDiverged, match="exceeded"):
+        eh.simulate("pid", 2.0, reference=grow)
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(scheme="lqr"), "scheme must be one of"),
+    (dict(scheme="pid", taux=1), "unknown parameter name"),
+    (dict(scheme="pid", tau=-1.0), "τ > 0"),
+    (dict(scheme="gsmc", switch="tanh"), "switch must be one of"),
+    (dict(scheme="gsmc", switch="sat"), "phi"),
+    (dict(scheme="gsmc", switch="sat", phi=-1.0), "phi"),
+    (dict(scheme="pid", Ts=-1e-3), "Ts"),
+    (dict(scheme="pid", Ts=float("nan")), "Ts"),
+    (dict(scheme="gsmc", Ts=1e-5, switch="eq"), "continuous-time"),
+    (dict(scheme="gsmc", k=(-0.1, 0.2, 0.1)), "Theorem 1"),
+    (dict(scheme="pid", t_final=float("nan")), "t_final"),
+    (dict(scheme="pid", t_final=-1.0), "t_final"),
+    (dict(scheme="pid", h=0.0), "h "),
+    (dict(scheme="pid", load="heavy"), "load must be one of"),
+    (dict(scheme="pid", x0=(0.0, float("nan"), 0.0)), "x0 must be finite"),
+    (dict(scheme="pid", derivative="numeric"), "derivative must be one of"),
+])
+def test_bad_input_value_errors(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        eh.simulate(**kwargs)
+
+
+def test_linear_instability_is_caught_before_simulating():
+    # a nominal model far from the plant (ω_hn = 30 rad/s) destabilises the DOB inner loop
+    with pytest.raises(ValueError, match="unstable"):
+        eh.simulate("pid+dob", 1.0, omega_hn=30.0)
+
+
+def test_other_references_and_options():
+    ref = eh.SineReference(amplitude=5.0, frequency=2.0)
+    r = eh.simulate("pid", 1.0, reference=ref)
+    assert np.max(np.abs(r.yd)) == pytest.approx(5.0, rel=1e-3)
+    rf = eh.simulate("pid", 1.0, derivative="filtered", N=2000.0)
+    rv = eh.simulate("pid", 1.0)
+    assert np.max(np.abs(rf.y - rv.y)) < 0.1   # a fast filter ≈ the velocity derivative
