@@ -228,6 +228,28 @@ def _split_gain(Jf, alpha, out):
 
 
 @numba.njit(cache=True)
+def _equivalent_switch(zn, cs, ds, ex_next, csgw):
+    """w in [−1, 1] that makes s at the end of the step zero (ideal sliding, Eq. (17))."""
+    sp = 0.0
+    for j in range(ex_next.shape[0]):
+        sp += ds[j] * ex_next[j]
+    for i in range(zn.shape[0]):
+        sp += cs[i] * zn[i]
+    w = -sp / csgw
+    return 1.0 if w > 1.0 else (-1.0 if w < -1.0 else w)
+
+
+@numba.njit(cache=True)
+def _add_friction(zn, g, f):
+    """zn += g·f; at rest (f = sgn(ẏ) = 0) f becomes the sign of the motion that follows."""
+    if f == 0.0:
+        f = _sgn(zn[1])
+    for i in range(zn.shape[0]):
+        zn[i] += g[i] * f
+    return f
+
+
+@numba.njit(cache=True)
 def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in, cs, ds, EX,
                     Cout, Dex, dw, df, z0, mode, phi, limit, h):
     """Fixed exact steps z⁺ = Φ z + g_w w + g_f f + G0 ex_k + G1 ex_{k+1}; returns the outputs.
@@ -262,6 +284,7 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
             s += cs[i] * z[i]
         inside = mode == 1 and abs(s) < phi
         last = k == n_steps
+        f_done = False
         if inside:
             w = s / phi
             if not last:
@@ -272,6 +295,7 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
                     for j in range(n):
                         acc += Phi_in[i, j] * z[j]
                     zn[i] = acc
+                f = _add_friction(zn, gf_in, f)
         elif last:
             w = w_prev if mode == 2 else _switch(s, mode, phi)
         else:
@@ -282,14 +306,17 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
                 for j in range(n):
                     acc += Phi[i, j] * z[j]
                 zn[i] = acc
+            f = _add_friction(zn, gf, f)
             if mode == 2:
-                sp = 0.0
-                for j in range(nx):
-                    sp += ds[j] * EX[k + 1, j]
-                for i in range(n):
-                    sp += cs[i] * zn[i]
-                w = -sp / csgw
-                w = 1.0 if w > 1.0 else (-1.0 if w < -1.0 else w)
+                w = _equivalent_switch(zn, cs, ds, EX[k + 1], csgw)
+                # locate a reversal first, so that the chosen w accounts for it (s⁺ = 0 exactly)
+                if f != 0.0 and _sgn(zn[1] + gw[1] * w) == -f:
+                    alpha = _crossing_fraction(z[1], z[2], zn[1] + gw[1] * w, zn[2] + gw[2] * w, h)
+                    _split_gain(Jf, alpha, jf)
+                    for i in range(n):
+                        zn[i] += -2.0 * f * jf[i]
+                    f_done = True
+                    w = _equivalent_switch(zn, cs, ds, EX[k + 1], csgw)
             else:
                 w = _switch(s, mode, phi)
             for i in range(n):
@@ -306,13 +333,7 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
         w_prev = w
         if last:
             break
-        g = gf_in if inside else gf
-        if f == 0.0:
-            # at rest (ẏ = 0): the friction sign is that of the motion that follows
-            f = _sgn(zn[1])
-        for i in range(n):
-            zn[i] += g[i] * f
-        if f != 0.0 and _sgn(zn[1]) == -f:
+        if f != 0.0 and not f_done and _sgn(zn[1]) == -f:
             # friction reversal inside the step: switch sgn(ẏ) where ẏ = 0
             alpha = _crossing_fraction(z[1], z[2], zn[1], zn[2], h)
             _split_gain(Jf_in if inside else Jf, alpha, jf)
