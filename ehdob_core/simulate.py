@@ -41,6 +41,7 @@ from .dob import dob_ss, dob_rest_state, small_gain_margin
 from .gsmc import CONTROLLER_INPUTS, SWITCH_MODES, check_theorem1, gsmc_ss
 from .pid import DERIVATIVE_MODES, pid_ss
 from .reference import SineReference, as_reference
+from .measurement import MEASUREMENTS, DEFAULT_OMEGA_F, DEFAULT_OBSERVER_POLES, differentiator_ss, observer_ss
 
 __all__ = ["SCHEMES", "SimulationDiverged", "SimResult", "simulate", "closed_loop_system",
            "controller_system", "sampled_spectral_radius", "critical_sample_time", "DEFAULT_H"]
@@ -67,55 +68,86 @@ def _check_scheme(scheme):
         raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
 
 
+def _relabel(sys, inputs=None, outputs=None):
+    return ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=inputs or sys.input_labels,
+                 outputs=outputs or sys.output_labels, states=sys.state_labels, name=sys.name)
+
+
 @lru_cache(maxsize=256)
 def controller_system(scheme: str, params: PaperParams = PAPER, derivative: str = "velocity",
-                      N: float = 1000.0) -> ct.StateSpace:
+                      N: float = 1000.0, measurement: str = "exact", omega_f: float = DEFAULT_OMEGA_F,
+                      observer_poles: tuple = DEFAULT_OBSERVER_POLES) -> ct.StateSpace:
     """The controller of ``scheme`` as one named LTI block.
 
-    Inputs :data:`ehdob_core.gsmc.CONTROLLER_INPUTS`; outputs ``u, v, d_hat, s``
-    (``d_hat`` and ``s`` are identically zero where the scheme has no DOB or
-    no switching function).  With a DOB, ``v = u − d̂`` (Eq. (19)).
+    Inputs :data:`ehdob_core.gsmc.CONTROLLER_INPUTS` (``y, ydot, yddot`` are
+    what is measured); outputs ``u, v, d_hat, s`` (``d_hat`` and ``s`` are
+    identically zero where the scheme has no DOB or no switching function).
+    With a DOB, ``v = u − d̂`` (Eq. (19)).  With ``measurement`` other than
+    ``"exact"`` the PID/GSMC see the estimates of
+    :mod:`ehdob_core.measurement` built from the measured position alone.
     """
     _check_scheme(scheme)
+    if measurement not in MEASUREMENTS:
+        raise ValueError(f"measurement must be one of {MEASUREMENTS}, got {measurement!r}")
     base = pid_ss(params, derivative, N) if scheme.startswith("pid") else gsmc_ss(params)
-    blocks = [base]
+    blocks = []
+    if measurement != "exact":
+        est = (differentiator_ss(omega_f) if measurement == "differentiator" else
+               observer_ss(params, observer_poles, "u" if "dob" in scheme else "v"))
+        blocks.append(_relabel(est, inputs=["y"] + est.input_labels[1:], outputs=["y_hat", "ydot_hat", "yddot_hat"]))
+        base = _relabel(base, inputs=["y_hat", "ydot_hat", "yddot_hat"] + base.input_labels[3:])
+    blocks.append(base)
     if "dob" in scheme:
         blocks += [dob_ss(params), ct.summing_junction(["u", "-d_hat"], "v", name="v_sum")]
     else:
         blocks += [ct.summing_junction(["u"], "v", name="v_sum")]
     outs = ["u", "v"] + (["d_hat"] if "dob" in scheme else []) + (["s"] if "gsmc" in scheme else [])
-    sys = ct.interconnect(blocks, inplist=CONTROLLER_INPUTS, outlist=outs, name=scheme)
+    used = {name for b in blocks for name in b.input_labels}
+    inputs = [name for name in CONTROLLER_INPUTS if name in used]     # estimators ignore ẏ, ÿ
+    sys = ct.interconnect(blocks, inplist=inputs, outlist=outs, name=scheme, check_unused=False)
+    cols = [CONTROLLER_INPUTS.index(name) for name in inputs]
+    B = np.zeros((sys.nstates, len(CONTROLLER_INPUTS)))
+    B[:, cols] = sys.B
     C = np.zeros((4, sys.nstates))
     D = np.zeros((4, len(CONTROLLER_INPUTS)))
     for i, name in enumerate(["u", "v", "d_hat", "s"]):
         if name in outs:
-            C[i], D[i] = sys.C[outs.index(name)], sys.D[outs.index(name)]
-    return ct.ss(sys.A, sys.B, C, D, inputs=CONTROLLER_INPUTS, outputs=["u", "v", "d_hat", "s"],
+            C[i], D[i, cols] = sys.C[outs.index(name)], sys.D[outs.index(name)]
+    return ct.ss(sys.A, B, C, D, inputs=CONTROLLER_INPUTS, outputs=["u", "v", "d_hat", "s"],
                  states=sys.state_labels, name=scheme)
 
 
 @lru_cache(maxsize=256)
 def closed_loop_system(scheme: str, params: PaperParams = PAPER, load: str = "paper",
-                       derivative: str = "velocity", N: float = 1000.0) -> ct.StateSpace:
+                       derivative: str = "velocity", N: float = 1000.0, **measurement) -> ct.StateSpace:
     """Plant + loads + controller, closed with :func:`control.interconnect`.
 
-    Inputs ``yd, yd1, yd2, yd3, s0, w, fric``; outputs ``y, ydot, yddot, u, v,
-    d, d_hat, s``.  The first three states are the plant's [y, ẏ, ÿ].
+    Inputs ``yd, yd1, yd2, yd3, s0, w, fric, n``; outputs ``y, ydot, yddot, u,
+    v, d, d_hat, s``.  The first three states are the plant's [y, ẏ, ÿ].
+    ``n`` is added to the measured position (noise and quantisation error);
+    ``**measurement`` are the estimator options of :func:`controller_system`.
     """
-    ctrl = controller_system(scheme, params, derivative, N)
+    ctrl = controller_system(scheme, params, derivative, N, **measurement)
+    ctrl = _relabel(ctrl, inputs=["y_m", "ydot_m", "yddot_m"] + CONTROLLER_INPUTS[3:])
     plant = plant_ss(params, load)
-    return ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=_OUTPUTS,
+    sensor = [ct.summing_junction(["y", "n"], "y_m", name="position_sensor"),
+              ct.summing_junction(["ydot"], "ydot_m", name="velocity_sensor"),
+              ct.summing_junction(["yddot"], "yddot_m", name="acceleration_sensor")]
+    return ct.interconnect([plant, ctrl] + sensor, inplist=_EX_INPUTS + ["w", "fric", "n"], outlist=_OUTPUTS,
                            name=f"{scheme} loop")
 
 
 _dob_cached = lru_cache(maxsize=64)(dob_ss)
 
 
-def _initial_state(scheme, params, x0, derivative, N, ref0):
-    """Plant at x0, controller integrators at zero, DOB at rest at y(0), filter at rest."""
-    ctrl = controller_system(scheme, params, derivative, N)
+def _initial_state(scheme, params, x0, derivative, N, ref0, **mopts):
+    """Plant at x0, integrators at zero, DOB, filters and observer at rest at y(0)."""
+    ctrl = controller_system(scheme, params, derivative, N, **mopts)
     xc = np.zeros(ctrl.nstates)
     labels = ctrl.state_labels
+    for name in ("differentiator_f0", "observer_o0"):
+        if name in labels:
+            xc[labels.index(name)] = x0[0]
     if "dob" in scheme:
         idx = [i for i, n in enumerate(labels) if n.startswith("dob_")]
         xc[idx] = dob_rest_state(_dob_cached(params), x0[0])
@@ -159,21 +191,26 @@ def _fraction_table(A, b, h):
 
 
 @lru_cache(maxsize=64)
-def _continuous_model(scheme, params, load, derivative, N, h, phi=None):
-    """Discretised closed loop; with ``phi`` also the in-boundary-layer loop w = s/φ."""
-    sys = closed_loop_system(scheme, params, load, derivative, N)
+def _continuous_model(scheme, params, load, derivative, N, h, phi=None, **mopts):
+    """Discretised closed loop; with ``phi`` also the in-boundary-layer loop w = s/φ.
+
+    Input columns of the loop: 0-4 reference and s0 (first-order hold), 5 w,
+    6 fric, 7 n (held over the step).
+    """
+    sys = closed_loop_system(scheme, params, load, derivative, N, **mopts)
     A, B = sys.A, sys.B
-    Phi, Gz, G0, G1 = _disc(A, B[:, 5:7], B[:, :5], h)
-    model = dict(sys=sys, Phi=Phi, gw=Gz[:, 0].copy(), gf=Gz[:, 1].copy(), G0=G0, G1=G1,
-                 Jf=_fraction_table(A, B[:, 6], h), cs=sys.C[7].copy(), ds=sys.D[7, :5].copy(),
+    Phi, Gz, G0, G1 = _disc(A, B[:, 5:8], B[:, :5], h)
+    cs, ds = sys.C[7], sys.D[7]
+    model = dict(sys=sys, Phi=Phi, gw=Gz[:, 0].copy(), gf=Gz[:, 1].copy(), gn=Gz[:, 2].copy(), G0=G0, G1=G1,
+                 Jf=_fraction_table(A, B[:, 6], h), cs=cs.copy(), ds=ds[:5].copy(), dsn=float(ds[7]),
                  eig=np.linalg.eigvals(_without_sigma(sys)))
     if phi is not None:
-        cs, ds = sys.C[7], sys.D[7, :5]
         A_in = A + np.outer(B[:, 5], cs) / phi
-        B_in = B[:, :5] + np.outer(B[:, 5], ds) / phi
-        P_in, Gz_in, G0_in, G1_in = _disc(A_in, B[:, 6:7], B_in, h)
-        model.update(Phi_in=P_in, gf_in=Gz_in[:, 0].copy(), G0_in=G0_in, G1_in=G1_in,
-                     Jf_in=_fraction_table(A_in, B[:, 6], h))
+        B_in = B[:, :5] + np.outer(B[:, 5], ds[:5]) / phi
+        Bz_in = np.column_stack([B[:, 6], B[:, 7] + B[:, 5] * ds[7] / phi])
+        P_in, Gz_in, G0_in, G1_in = _disc(A_in, Bz_in, B_in, h)
+        model.update(Phi_in=P_in, gf_in=Gz_in[:, 0].copy(), gn_in=Gz_in[:, 1].copy(), G0_in=G0_in,
+                     G1_in=G1_in, Jf_in=_fraction_table(A_in, B[:, 6], h))
     return model
 
 
@@ -228,15 +265,27 @@ def _split_gain(Jf, alpha, out):
 
 
 @numba.njit(cache=True)
-def _equivalent_switch(zn, cs, ds, ex_next, csgw):
-    """w in [−1, 1] that makes s at the end of the step zero (ideal sliding, Eq. (17))."""
-    sp = 0.0
+def _equivalent_switch(zn, cs, ds, ex_next, csgw, s_noise):
+    """w in [−1, 1] that makes s at the end of the step zero (ideal sliding, Eq. (17)).
+
+    ``s_noise`` is the measurement error's share of s, taken as held.
+    """
+    sp = s_noise
     for j in range(ex_next.shape[0]):
         sp += ds[j] * ex_next[j]
     for i in range(zn.shape[0]):
         sp += cs[i] * zn[i]
     w = -sp / csgw
     return 1.0 if w > 1.0 else (-1.0 if w < -1.0 else w)
+
+
+@numba.njit(cache=True)
+def _measurement_error(y, noise, qstep):
+    """Measured minus true position: additive noise, then an encoder of resolution qstep."""
+    ym = y + noise
+    if qstep > 0.0:
+        ym = qstep * np.floor(ym / qstep + 0.5)
+    return ym - y
 
 
 @numba.njit(cache=True)
@@ -250,8 +299,8 @@ def _add_friction(zn, g, f):
 
 
 @numba.njit(cache=True)
-def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in, cs, ds, EX,
-                    Cout, Dex, dw, df, z0, mode, phi, limit, h):
+def _run_continuous(Phi, gw, gf, gn, G0, G1, Jf, Phi_in, gf_in, gn_in, G0_in, G1_in, Jf_in, cs, ds, dsn, EX,
+                    NOISE, qstep, Cout, Dex, dw, df, dn, z0, mode, phi, limit, h):
     """Fixed exact steps z⁺ = Φ z + g_w w + g_f f + G0 ex_k + G1 ex_{k+1}; returns the outputs.
 
     mode 0: w = sgn(s) held over the step; mode 1: sat(s/φ) — inside the
@@ -259,7 +308,9 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
     (``*_in``); mode 2: the equivalent control (w such that s⁺ = 0, clipped
     to [−1, 1]).  f = sgn(ẏ) (state 1); when ẏ changes sign inside a step,
     the reversal is located and the Coulomb term switched there.
-    Outputs y = Cout z + Dex ex + dw w + df f at every step, shape (N+1, ny).
+    n_k = position measurement error (NOISE[k] plus the quantisation error
+    of an encoder with step ``qstep`` if > 0), held over the step.
+    Outputs y = Cout z + Dex ex + dw w + df f + dn n at every step, shape (N+1, ny).
     """
     n_steps = EX.shape[0] - 1
     n = z0.shape[0]
@@ -277,7 +328,8 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
     status = -1
     for k in range(n_steps + 1):
         f = _sgn(z[1])
-        s = 0.0
+        nk = _measurement_error(z[0], NOISE[k], qstep)
+        s = dsn * nk
         for j in range(nx):
             s += ds[j] * EX[k, j]
         for i in range(n):
@@ -289,7 +341,7 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
             w = s / phi
             if not last:
                 for i in range(n):
-                    acc = 0.0
+                    acc = gn_in[i] * nk
                     for j in range(nx):
                         acc += G0_in[i, j] * EX[k, j] + G1_in[i, j] * EX[k + 1, j]
                     for j in range(n):
@@ -300,7 +352,7 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
             w = w_prev if mode == 2 else _switch(s, mode, phi)
         else:
             for i in range(n):
-                acc = 0.0
+                acc = gn[i] * nk
                 for j in range(nx):
                     acc += G0[i, j] * EX[k, j] + G1[i, j] * EX[k + 1, j]
                 for j in range(n):
@@ -308,7 +360,7 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
                 zn[i] = acc
             f = _add_friction(zn, gf, f)
             if mode == 2:
-                w = _equivalent_switch(zn, cs, ds, EX[k + 1], csgw)
+                w = _equivalent_switch(zn, cs, ds, EX[k + 1], csgw, dsn * nk)
                 # locate a reversal first, so that the chosen w accounts for it (s⁺ = 0 exactly)
                 if f != 0.0 and _sgn(zn[1] + gw[1] * w) == -f:
                     alpha = _crossing_fraction(z[1], z[2], zn[1] + gw[1] * w, zn[2] + gw[2] * w, h)
@@ -316,14 +368,14 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
                     for i in range(n):
                         zn[i] += -2.0 * f * jf[i]
                     f_done = True
-                    w = _equivalent_switch(zn, cs, ds, EX[k + 1], csgw)
+                    w = _equivalent_switch(zn, cs, ds, EX[k + 1], csgw, dsn * nk)
             else:
                 w = _switch(s, mode, phi)
             for i in range(n):
                 zn[i] += gw[i] * w
         # outputs at t_k with the values applied from t_k
         for r in range(ny):
-            acc = dw[r] * w + df[r] * f
+            acc = dw[r] * w + df[r] * f + dn[r] * nk
             for j in range(nx):
                 acc += Dex[r, j] * EX[k, j]
             for i in range(n):
@@ -348,7 +400,8 @@ def _run_continuous(Phi, gw, gf, G0, G1, Jf, Phi_in, gf_in, G0_in, G1_in, Jf_in,
 
 
 @numba.njit(cache=True)
-def _run_sampled(Phi_p, gv, gf, Jf, Phi_c, Gc, Cc, Dc, cs, ds, R, s0, xp0, xc0, M, mode, phi, limit, h):
+def _run_sampled(Phi_p, gv, gf, Jf, Phi_c, Gc, Cc, Dc, cs, ds, R, NOISE, qstep, s0, xp0, xc0, M, mode, phi,
+                 limit, h):
     """Digital controller at Ts (ZOH), plant propagated exactly on h = Ts/M (reversals located)."""
     n_samples = R.shape[0]
     npl = xp0.shape[0]
@@ -366,7 +419,7 @@ def _run_sampled(Phi_p, gv, gf, Jf, Phi_c, Gc, Cc, Dc, cs, ds, R, s0, xp0, xc0, 
     jf = np.empty(npl)
     XP[0] = xp
     for k in range(n_samples):
-        inp[0] = xp[0]
+        inp[0] = xp[0] + _measurement_error(xp[0], NOISE[k], qstep)
         inp[1] = xp[1]
         inp[2] = xp[2]
         for i in range(4):
@@ -498,8 +551,12 @@ class SimResult:
 # ---------------------------------------------------------------------------
 # public entry point
 # ---------------------------------------------------------------------------
-def _loop_cause(scheme, params):
+def _loop_cause(scheme, params, mopts=None):
     causes = []
+    if mopts:
+        what = (f"omega_f = {mopts['omega_f']:g} rad/s" if "omega_f" in mopts
+                else f"observer_poles = {mopts.get('observer_poles')}")
+        causes.append(f"the lag of the {mopts['measurement']} state estimate ({what}; try a faster one)")
     if "gsmc" in scheme:
         chk = check_theorem1(params)
         causes += list(chk.messages)
@@ -508,7 +565,7 @@ def _loop_cause(scheme, params):
         if sg >= 1:
             causes.append(f"the DOB inner loop fails the small-gain test ‖QΔ‖∞ = {sg:.3g} ≥ 1 for τ = {params.tau:g} s")
     if not causes:
-        causes.append("the gains for this plant")
+        causes.append("the gains for this plant (k_p, k_i, k_d or k)")
     return "; ".join(causes)
 
 
@@ -524,12 +581,12 @@ def _without_sigma(sys) -> np.ndarray:
 
 
 def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
-                            derivative: str = "velocity", N: float = 1000.0) -> float:
+                            derivative: str = "velocity", N: float = 1000.0, **measurement) -> float:
     """Spectral radius of the loop sampled at Ts with the switching terms frozen (ZOH controller).
 
     The loop is stable for small perturbations iff this is < 1.
     """
-    ctrl = ct.sample_system(controller_system(scheme, params, derivative, N), Ts, method="zoh")
+    ctrl = ct.sample_system(controller_system(scheme, params, derivative, N, **measurement), Ts, method="zoh")
     plant = ct.sample_system(plant_ss(params, load), Ts, method="zoh")
     cl = ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=["y"],
                          check_unused=False)
@@ -564,8 +621,10 @@ def _as_x0(x0):
 
 def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, switch: str = "sgn",
              phi: float | None = None, load: str = "paper", reference=None, derivative: str = "velocity",
-             N: float = 1000.0, h: float | None = None, params: PaperParams = PAPER,
-             **overrides) -> SimResult:
+             N: float = 1000.0, h: float | None = None, measurement: str = "exact",
+             omega_f: float = DEFAULT_OMEGA_F, observer_poles=DEFAULT_OBSERVER_POLES,
+             noise_std: float = 0.0, quantization: float = 0.0, seed: int = 0,
+             params: PaperParams = PAPER, **overrides) -> SimResult:
     """Simulate one control scheme on the paper's scenario (or a variant).
 
     Parameters
@@ -592,6 +651,17 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
     h : float, optional
         Integration step, s (default :data:`DEFAULT_H`; with ``Ts`` it is
         rounded down so that Ts/h is an integer).
+    measurement : {"exact", "differentiator", "observer"}
+        Where the controller's ẏ, ÿ come from (:mod:`ehdob_core.measurement`):
+        the plant state (the paper), a state-variable filter of bandwidth
+        ``omega_f`` rad/s, or a Luenberger observer with ``observer_poles``.
+    noise_std : float
+        Standard deviation of white noise on the measured position, deg: one
+        draw per integration step (continuous) or per sample (``Ts``).
+    quantization : float
+        Position-encoder resolution, deg (0 = none).
+    seed : int
+        Seed of the noise generator (runs are reproducible).
     params : PaperParams
         Base parameters; ``**overrides`` replace any of them by the paper's
         symbol (``tau``, ``q``, ``k``, ``K_a``, ``x0``, ...).
@@ -636,33 +706,51 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
     mode = {"sgn": 0, "sat": 1, "eq": 2}[switch] if has_s else 0
     phi_v = float(phi) if mode == 1 else 1.0
     limit = 1e3 * (params.amplitude + np.max(np.abs(x0)) + 1.0)
-    opts = dict(switch=switch, phi=phi, load=load, derivative=derivative, N=N)
+    if measurement not in MEASUREMENTS:
+        raise ValueError(f"measurement must be one of {MEASUREMENTS}, got {measurement!r}")
+    for name, val in (("noise_std", noise_std), ("quantization", quantization)):
+        if isinstance(val, bool) or not np.isscalar(val) or not np.isfinite(val) or val < 0:
+            raise ValueError(f"{name} must be a finite number ≥ 0 (deg), got {val!r}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool):
+        raise TypeError(f"seed must be an integer, got {seed!r}")
+    rng = np.random.default_rng(seed)
+    mopts = {}
+    if measurement != "exact":
+        mopts = dict(measurement=measurement)
+        if measurement == "differentiator":
+            mopts["omega_f"] = float(omega_f)
+        else:
+            mopts["observer_poles"] = tuple(complex(p_) if np.iscomplex(p_) else float(np.real(p_))
+                                            for p_ in np.atleast_1d(observer_poles))
+    opts = dict(switch=switch, phi=phi, load=load, derivative=derivative, N=N, noise_std=noise_std,
+                quantization=quantization, seed=seed, measurement=measurement)
+    opts.update(mopts)
 
     if Ts is None:
-        mdl = _continuous_model(scheme, params, load, derivative, N, h, phi_v if mode == 1 else None)
+        mdl = _continuous_model(scheme, params, load, derivative, N, h, phi_v if mode == 1 else None, **mopts)
         sys, eig = mdl["sys"], mdl["eig"]
         if np.max(eig.real) >= 0:
             raise ValueError(f"the {scheme} closed loop (switching terms frozen) is unstable, eigenvalue "
-                             f"{eig[np.argmax(eig.real)]:.4g}; likely cause: {_loop_cause(scheme, params)}")
+                             f"{eig[np.argmax(eig.real)]:.4g}; likely cause: {_loop_cause(scheme, params, mopts)}")
         n_steps = int(round(t_final / h))
         t = np.arange(n_steps + 1) * h
         R = ref(t)
-        z0 = _initial_state(scheme, params, x0, derivative, N, R[:, 0])
+        z0 = _initial_state(scheme, params, x0, derivative, N, R[:, 0], **mopts)
         s0 = float(np.asarray(params.c) @ (R[:3, 0] - x0))
         EX = np.vstack([R, np.full(t.size, s0)])          # (5, N+1)
         EXT = np.ascontiguousarray(EX.T)
-        if mode == 1:
-            inside = (mdl["Phi_in"], mdl["gf_in"], mdl["G0_in"], mdl["G1_in"], mdl["Jf_in"])
-        else:
-            inside = (mdl["Phi"], mdl["gf"], mdl["G0"], mdl["G1"], mdl["Jf"])   # unused
+        keys = ("Phi", "gf", "gn", "G0", "G1", "Jf")
+        inside = tuple(mdl[k + "_in"] if mode == 1 else mdl[k] for k in keys)   # unused unless sat
+        noise = noise_std * rng.standard_normal(t.size) if noise_std > 0 else np.zeros(t.size)
         Cout, Dout = sys.C, sys.D
         Y, W, status = _run_continuous(
-            mdl["Phi"], mdl["gw"], mdl["gf"], mdl["G0"], mdl["G1"], mdl["Jf"], *inside,
-            mdl["cs"], mdl["ds"], EXT, Cout, np.ascontiguousarray(Dout[:, :5]), Dout[:, 5].copy(),
-            Dout[:, 6].copy(), z0, mode, phi_v, limit, h)
+            mdl["Phi"], mdl["gw"], mdl["gf"], mdl["gn"], mdl["G0"], mdl["G1"], mdl["Jf"], *inside,
+            mdl["cs"], mdl["ds"], mdl["dsn"], EXT, noise, float(quantization), Cout,
+            np.ascontiguousarray(Dout[:, :5]), Dout[:, 5].copy(), Dout[:, 6].copy(), Dout[:, 7].copy(),
+            z0, mode, phi_v, limit, h)
         if status >= 0:
             raise SimulationDiverged(f"{scheme}: |y| exceeded {limit:g} deg at t = {status * h:.4g} s; "
-                                     f"likely cause: {_loop_cause(scheme, params)}")
+                                     f"likely cause: {_loop_cause(scheme, params, mopts)}")
         y, ydot, yddot, u, v, d, d_hat, s = Y.T
         method = (f"exact LTI discretisation (expm) on h = {h:g} s: reference first-order hold, switch value "
                   f"held per step ({switch}), friction reversals located inside the step")
@@ -674,31 +762,32 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
             raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
         if Ts > t_final:
             raise ValueError(f"Ts = {Ts:g} s must not exceed t_final = {t_final:g} s")
-        rho = sampled_spectral_radius(scheme, Ts, params, load, derivative, N)
+        rho = sampled_spectral_radius(scheme, Ts, params, load, derivative, N, **mopts)
         if rho >= 1:
-            tc = critical_sample_time(scheme, params, load, derivative=derivative, N=N)
+            tc = critical_sample_time(scheme, params, load, derivative=derivative, N=N, **mopts)
             raise ValueError(f"Ts = {Ts:g} s is too long for the {scheme} loop: sampled closed loop "
                              f"(switching frozen) has spectral radius {rho:.4g} ≥ 1; it is stable for "
                              f"Ts < {tc:.4g} s with these gains")
         M = max(1, int(math.ceil(Ts / h - 1e-9)))
         hh = Ts / M
         n_samples = int(round(t_final / Ts))
-        ctrl = controller_system(scheme, params, derivative, N)
+        ctrl = controller_system(scheme, params, derivative, N, **mopts)
         cd = ct.sample_system(ctrl, Ts, method="zoh")
         pl = plant_ss(params, load)
         Phi_p, Gp, _, _ = _disc(pl.A, pl.B, np.zeros((3, 0)), hh)
         Jf = _fraction_table(pl.A, pl.B[:, 1], hh)
         t_s = np.arange(n_samples) * Ts
         R = np.ascontiguousarray(ref(t_s).T)
-        z0 = _initial_state(scheme, params, x0, derivative, N, R[0])
+        z0 = _initial_state(scheme, params, x0, derivative, N, R[0], **mopts)
+        noise = noise_std * rng.standard_normal(n_samples) if noise_std > 0 else np.zeros(n_samples)
         s0 = float(np.asarray(params.c) @ (R[0, :3] - x0))
         XP, OUT, W, F, status = _run_sampled(
             Phi_p, Gp[:, 0].copy(), Gp[:, 1].copy(), Jf, cd.A, cd.B, cd.C, cd.D,
-            cd.C[3].copy(), cd.D[3].copy(), R, s0, x0.copy(), z0[3:].copy(), M, mode, phi_v, limit, hh)
+            cd.C[3].copy(), cd.D[3].copy(), R, noise, float(quantization), s0, x0.copy(), z0[3:].copy(), M, mode, phi_v, limit, hh)
         if status >= 0:
             raise SimulationDiverged(f"{scheme} at Ts = {Ts:g} s: |y| exceeded {limit:g} deg at "
                                      f"t = {status * hh:.4g} s; likely cause: sample time too long or "
-                                     f"{_loop_cause(scheme, params)}")
+                                     f"{_loop_cause(scheme, params, mopts)}")
         t = np.arange(n_samples * M + 1) * hh
         idx = np.minimum(np.arange(t.size) // M, n_samples - 1)
         y, ydot, yddot = XP.T

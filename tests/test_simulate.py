@@ -81,7 +81,7 @@ def test_linear_loop_matches_forced_response(scheme):
     R = eh.SineReference()(r.t)
     x0 = np.array(PAPER.x0)
     s0 = float(np.dot(PAPER.c, R[:3, 0] - x0))
-    U = np.vstack([R, np.full(r.t.size, s0), np.zeros((2, r.t.size))])
+    U = np.vstack([R, np.full(r.t.size, s0), np.zeros((3, r.t.size))])   # w, fric, n = 0
     z0 = _initial_state(scheme, PAPER, x0, "velocity", 1000.0, R[:, 0])
     resp = ct.forced_response(sys, r.t, U, X0=z0)
     y_ct = resp.outputs[0]
@@ -187,3 +187,46 @@ def test_other_references_and_options():
     rf = eh.simulate("pid", 1.0, derivative="filtered", N=2000.0)
     rv = eh.simulate("pid", 1.0)
     assert np.max(np.abs(rf.y - rv.y)) < 0.1   # a fast filter ≈ the velocity derivative
+
+
+# ---------------------------------------------------------------------------
+# measuring the state (issue #8, item 2)
+# ---------------------------------------------------------------------------
+def test_fast_estimators_recover_exact_state_results():
+    r = eh.simulate("pid+dob", 2.0)
+    rd = eh.simulate("pid+dob", 2.0, measurement="differentiator", omega_f=20000.0)
+    ro = eh.simulate("dob+gsmc", 2.0, measurement="observer", observer_poles=(-3e4, -3.2e4, -3.4e4))
+    assert np.max(np.abs(rd.y - r.y)) < 0.02
+    assert abs(ro.rms(1, 2) - eh.simulate("dob+gsmc", 2.0).rms(1, 2)) < 0.05 * ro.rms(1, 2)
+
+
+def test_differentiator_lag_destabilises_the_gsmc_and_says_why():
+    # the paper's k puts a pole near −18000 rad/s: a 3000 rad/s differentiator is far too slow
+    with pytest.raises(ValueError, match="lag of the differentiator"):
+        eh.simulate("dob+gsmc", 1.0, measurement="differentiator", omega_f=3000.0)
+
+
+def test_noise_and_quantisation_are_seeded_and_hurt_smoothness():
+    a = eh.simulate("pid+dob", 1.0, noise_std=0.01, seed=3)
+    b = eh.simulate("pid+dob", 1.0, noise_std=0.01, seed=3)
+    c = eh.simulate("pid+dob", 1.0, noise_std=0.01, seed=4)
+    clean = eh.simulate("pid+dob", 1.0)
+    np.testing.assert_array_equal(a.v, b.v)
+    assert np.any(a.v != c.v)
+    assert a.total_variation() > 5 * clean.total_variation()
+    q = eh.simulate("pid", 1.0, quantization=0.01)
+    assert q.total_variation() > clean.total_variation()
+    # the DOB passes measurement noise to d̂ with the gain of Q·G_n⁻¹ at high frequency (≈ 6.6)
+    assert np.std(a.d_hat - clean.d_hat) > 0.01
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(measurement="kalman"), "measurement must be one of"),
+    (dict(measurement="differentiator", omega_f=-1.0), "omega_f"),
+    (dict(measurement="observer", observer_poles=(-1.0, 2.0, -3.0)), "observer_poles"),
+    (dict(noise_std=-0.1), "noise_std"),
+    (dict(quantization=float("nan")), "quantization"),
+])
+def test_measurement_option_errors(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        eh.simulate("pid", 0.1, **kwargs)
