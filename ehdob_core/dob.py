@@ -16,6 +16,7 @@ from __future__ import annotations
 from math import comb
 
 import numpy as np
+import scipy.linalg
 import scipy.signal
 import control as ct
 
@@ -170,7 +171,8 @@ def dob_ss(params: PaperParams = PAPER, Q: ct.TransferFunction | None = None) ->
 
     No derivative of ``y`` is ever taken: ``Q G_n⁻¹`` is proper and shares Q's
     denominator with ``Q``, so both channels are realised together with
-    deg(den Q) states (the dual of scipy's single-input ``tf2ss``).
+    deg(den Q) states (the dual of scipy's single-input ``tf2ss``), then
+    diagonally balanced.
     """
     Q = q_filter(params.tau) if Q is None else Q
     G_n = nominal_plant_tf(params)
@@ -187,6 +189,11 @@ def dob_ss(params: PaperParams = PAPER, Q: ct.TransferFunction | None = None) ->
     num = np.vstack([np.pad(n1, (n - len(n1), 0)), -np.pad(nq, (n - len(nq), 0))])
     A, B, C, D = scipy.signal.tf2ss(num, dq)     # one input, two outputs ...
     A, B, C, D = A.T, C.T, B.T, D.T              # ... its dual: two inputs, one output
+    # Diagonal balancing: the companion form has entries up to 1/τ⁴ (≈ 2·10⁷ at the
+    # paper's τ); scaling the states brings them near 1/τ, which keeps the matrix
+    # exponentials of the simulator cheap and accurate.
+    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    A, B, C = A * (1 / scale)[:, None] * scale[None, :], B / scale[:, None], C * scale[None, :]
     return ct.ss(A, B, C, D, inputs=["y", "v"], outputs=["d_hat"],
                  states=[f"q{i}" for i in range(A.shape[0])], name="dob")
 

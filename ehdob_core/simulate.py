@@ -26,6 +26,7 @@ can only mean for a continuous-time sgn.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -34,6 +35,7 @@ import numpy as np
 import scipy.linalg
 import control as ct
 import numba
+from threadpoolctl import ThreadpoolController
 
 from .params import PAPER, PaperParams
 from .plant import LOAD_MODELS, plant_ss
@@ -56,6 +58,23 @@ _EX_INPUTS = ["yd", "yd1", "yd2", "yd3", "s0"]
 _OUTPUTS = ["y", "ydot", "yddot", "u", "v", "d", "d_hat", "s"]
 
 
+_BLAS = ThreadpoolController()
+
+
+def _single_threaded_blas(fn):
+    """Run ``fn`` with one BLAS thread.
+
+    The simulator's matrices are 3-12 states: a multi-threaded BLAS only adds
+    synchronisation (measured here: a 18×18 ``expm`` takes 0.07 ms on one
+    thread and ~9 ms with two threads on a busy 2-core machine).
+    """
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        with _BLAS.limit(limits=1, user_api="blas"):
+            return fn(*args, **kwargs)
+    return wrapper
+
+
 class SimulationDiverged(RuntimeError):
     """The closed loop blew up during a simulation; the message says the likely cause."""
 
@@ -71,6 +90,15 @@ def _check_scheme(scheme):
 def _relabel(sys, inputs=None, outputs=None):
     return ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=inputs or sys.input_labels,
                  outputs=outputs or sys.output_labels, states=sys.state_labels, name=sys.name)
+
+
+#: Fields that do not enter any controller (the actual plant, the loads, the scenario).
+_PLANT_FIELDS = ("K_a", "omega_h", "xi_h", "J", "M_f0", "K_d", "K_p", "K_t", "amplitude", "frequency", "x0")
+
+
+def _controller_params(params: PaperParams) -> PaperParams:
+    """``params`` with the plant-only fields at their paper values: the controller's cache key."""
+    return params.replace(**{f: getattr(PAPER, f) for f in _PLANT_FIELDS})
 
 
 @lru_cache(maxsize=256)
@@ -89,6 +117,9 @@ def controller_system(scheme: str, params: PaperParams = PAPER, derivative: str 
     _check_scheme(scheme)
     if measurement not in MEASUREMENTS:
         raise ValueError(f"measurement must be one of {MEASUREMENTS}, got {measurement!r}")
+    key = _controller_params(params)
+    if key != params:        # build (and cache) once per controller, whatever the plant
+        return controller_system(scheme, key, derivative, N, measurement, omega_f, observer_poles)
     base = pid_ss(params, derivative, N) if scheme.startswith("pid") else gsmc_ss(params)
     blocks = []
     if measurement != "exact":
@@ -117,24 +148,70 @@ def controller_system(scheme: str, params: PaperParams = PAPER, derivative: str 
                  states=sys.state_labels, name=scheme)
 
 
-@lru_cache(maxsize=256)
-def closed_loop_system(scheme: str, params: PaperParams = PAPER, load: str = "paper",
-                       derivative: str = "velocity", N: float = 1000.0, **measurement) -> ct.StateSpace:
-    """Plant + loads + controller, closed with :func:`control.interconnect`.
-
-    Inputs ``yd, yd1, yd2, yd3, s0, w, fric, n``; outputs ``y, ydot, yddot, u,
-    v, d, d_hat, s``.  The first three states are the plant's [y, ẏ, ÿ].
-    ``n`` is added to the measured position (noise and quantisation error);
-    ``**measurement`` are the estimator options of :func:`controller_system`.
-    """
+def _loop_parts(scheme, params, load, derivative, N, measurement):
     ctrl = controller_system(scheme, params, derivative, N, **measurement)
+    return plant_ss(params, load), ctrl
+
+
+def closed_loop_interconnect(scheme: str, params: PaperParams = PAPER, load: str = "paper",
+                             derivative: str = "velocity", N: float = 1000.0, **measurement) -> ct.StateSpace:
+    """The closed loop of :func:`closed_loop_system`, built by :func:`control.interconnect`.
+
+    This is the reference construction (named signals, sensor junctions); the
+    simulator uses the equivalent closed form of :func:`closed_loop_system`,
+    which the tests check against it.
+    """
+    plant, ctrl = _loop_parts(scheme, params, load, derivative, N, measurement)
     ctrl = _relabel(ctrl, inputs=["y_m", "ydot_m", "yddot_m"] + CONTROLLER_INPUTS[3:])
-    plant = plant_ss(params, load)
     sensor = [ct.summing_junction(["y", "n"], "y_m", name="position_sensor"),
               ct.summing_junction(["ydot"], "ydot_m", name="velocity_sensor"),
               ct.summing_junction(["yddot"], "yddot_m", name="acceleration_sensor")]
     return ct.interconnect([plant, ctrl] + sensor, inplist=_EX_INPUTS + ["w", "fric", "n"], outlist=_OUTPUTS,
-                           name=f"{scheme} loop")
+                           inputs=_EX_INPUTS + ["w", "fric", "n"], outputs=_OUTPUTS, name=f"{scheme} loop")
+
+
+@lru_cache(maxsize=256)
+def closed_loop_system(scheme: str, params: PaperParams = PAPER, load: str = "paper",
+                       derivative: str = "velocity", N: float = 1000.0, **measurement) -> ct.StateSpace:
+    """Plant + loads + controller as one LTI system.
+
+    Inputs ``yd, yd1, yd2, yd3, s0, w, fric, n``; outputs ``y, ydot, yddot, u,
+    v, d, d_hat, s``; states: the plant's [y, ẏ, ÿ], then the controller's.
+    ``n`` is added to the measured position (noise and quantisation error);
+    ``**measurement`` are the estimator options of :func:`controller_system`.
+
+    The loop is closed by the block formula below rather than by
+    :func:`control.interconnect`, which linearises numerically and costs tens
+    of ms — too slow for Monte Carlo batches and sliders; the two agree to
+    rounding (see the tests and :func:`closed_loop_interconnect`).
+    """
+    plant, ctrl = _loop_parts(scheme, params, load, derivative, N, measurement)
+    Ap, Bp, Cp, Dp = plant.A, plant.B, plant.C, plant.D      # inputs v, fric; outputs y, ẏ, ÿ, d
+    Ac, Bc, Cc, Dc = ctrl.A, ctrl.B, ctrl.C, ctrl.D          # inputs CONTROLLER_INPUTS; outputs u, v, d̂, s
+    n_p, n_c = Ap.shape[0], Ac.shape[0]
+    # controller input = Mx x_p + Me ext, ext = [yd, yd1, yd2, yd3, s0, w, fric, n]
+    Mx = np.zeros((9, n_p))
+    Mx[:3] = Cp[:3]
+    Me = np.zeros((9, 8))
+    Me[3:7, 0:4] = np.eye(4)      # reference and derivatives
+    Me[7, 5] = 1.0                # w
+    Me[8, 4] = 1.0                # s0
+    Me[0, 7] = 1.0                # measured position = y + n
+    # plant input v = Cc[1] x_c + Dc[1] (Mx x_p + Me ext); fric drives the plant directly
+    bv, bf = Bp[:, 0], Bp[:, 1]
+    A = np.block([[Ap + np.outer(bv, Dc[1] @ Mx), np.outer(bv, Cc[1])],
+                  [Bc @ Mx, Ac]])
+    E_fric = np.zeros(8)
+    E_fric[6] = 1.0
+    B = np.vstack([np.outer(bv, Dc[1] @ Me) + np.outer(bf, E_fric), Bc @ Me])
+    C = np.vstack([np.hstack([Cp[:3], np.zeros((3, n_c))]),
+                   np.hstack([Dc[:2] @ Mx, Cc[:2]]),
+                   np.hstack([Cp[3:4], np.zeros((1, n_c))]),
+                   np.hstack([Dc[2:] @ Mx, Cc[2:]])])
+    D = np.vstack([np.zeros((3, 8)), Dc[:2] @ Me, Dp[3, 1] * E_fric[None, :], Dc[2:] @ Me])
+    return ct.ss(A, B, C, D, inputs=_EX_INPUTS + ["w", "fric", "n"], outputs=_OUTPUTS,
+                 states=["plant_" + n for n in plant.state_labels] + [f"{scheme}_{n}" for n in ctrl.state_labels],
+                 name=f"{scheme} loop")
 
 
 _dob_cached = lru_cache(maxsize=64)(dob_ss)
@@ -150,7 +227,7 @@ def _initial_state(scheme, params, x0, derivative, N, ref0, **mopts):
             xc[labels.index(name)] = x0[0]
     if "dob" in scheme:
         idx = [i for i, n in enumerate(labels) if n.startswith("dob_")]
-        xc[idx] = dob_rest_state(_dob_cached(params), x0[0])
+        xc[idx] = dob_rest_state(_dob_cached(_controller_params(params)), x0[0])
     if derivative == "filtered" and scheme.startswith("pid"):
         xc[labels.index("pid_filt")] = (ref0[0] - x0[0]) / N
     return np.concatenate([x0, xc])
@@ -183,10 +260,17 @@ _N_FRAC = 16   # resolution of the table used to split a step at a friction reve
 
 
 def _fraction_table(A, b, h):
-    """Γ(θ) = ∫₀^θ e^{Aσ} dσ b for θ = j·h/16, j = 0..16 (rows), for splitting steps."""
-    out = np.zeros((_N_FRAC + 1, A.shape[0]))
-    for j in range(1, _N_FRAC + 1):
-        out[j] = _disc(A, b.reshape(-1, 1), np.zeros((A.shape[0], 0)), h * j / _N_FRAC)[1][:, 0]
+    """Γ(θ) = ∫₀^θ e^{Aσ} dσ b for θ = j·h/16, j = 0..16 (rows), for splitting steps.
+
+    One matrix exponential at h/16, then Γ(θ + δ) = Γ(θ) + e^{Aθ} Γ(δ).
+    """
+    n = A.shape[0]
+    Phi_d, G_d, _, _ = _disc(A, b.reshape(-1, 1), np.zeros((n, 0)), h / _N_FRAC)
+    out = np.zeros((_N_FRAC + 1, n))
+    P = np.eye(n)
+    for j in range(_N_FRAC):
+        out[j + 1] = out[j] + P @ G_d[:, 0]
+        P = P @ Phi_d
     return out
 
 
@@ -580,6 +664,7 @@ def _without_sigma(sys) -> np.ndarray:
     return sys.A[np.ix_(keep, keep)]
 
 
+@_single_threaded_blas
 def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
                             derivative: str = "velocity", N: float = 1000.0, **measurement) -> float:
     """Spectral radius of the loop sampled at Ts with the switching terms frozen (ZOH controller).
@@ -593,6 +678,7 @@ def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER,
     return float(np.max(np.abs(np.linalg.eigvals(_without_sigma(cl)))))
 
 
+@_single_threaded_blas
 def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper",
                          lo: float = 1e-7, hi: float = 0.1, rtol: float = 1e-4, **kw) -> float:
     """Longest Ts at which the sampled loop is stable (bisection on the spectral radius).
@@ -619,6 +705,7 @@ def _as_x0(x0):
     return arr
 
 
+@_single_threaded_blas
 def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, switch: str = "sgn",
              phi: float | None = None, load: str = "paper", reference=None, derivative: str = "velocity",
              N: float = 1000.0, h: float | None = None, measurement: str = "exact",

@@ -230,3 +230,16 @@ def test_noise_and_quantisation_are_seeded_and_hurt_smoothness():
 def test_measurement_option_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):
         eh.simulate("pid", 0.1, **kwargs)
+
+
+@pytest.mark.parametrize("scheme", eh.SCHEMES)
+@pytest.mark.parametrize("mopts", [{}, dict(measurement="observer", observer_poles=(-300.0, -350.0, -400.0)),
+                                   dict(measurement="differentiator", omega_f=3000.0)])
+def test_closed_form_loop_equals_control_interconnect(scheme, mopts):
+    from ehdob_core.simulate import closed_loop_interconnect
+    p = PAPER.replace(K_a=17.0, omega_h=90.0)
+    fast = closed_loop_system(scheme, p, "paper", "velocity", 1000.0, **mopts)
+    ref = closed_loop_interconnect(scheme, p, "paper", "velocity", 1000.0, **mopts)
+    assert fast.state_labels == ref.state_labels and fast.output_labels == ref.output_labels
+    for M in ("A", "B", "C", "D"):
+        np.testing.assert_allclose(getattr(fast, M), getattr(ref, M), rtol=1e-12, atol=1e-9, err_msg=M)
