@@ -26,7 +26,7 @@ from .plant import actual_plant_tf, nominal_plant_tf
 __all__ = [
     "binomial_q_filter", "q_filter", "relative_degree", "is_proper", "q_gn_inverse",
     "high_frequency_gain", "check_q_properness", "loop_transfer_functions",
-    "G_UY", "G_DY", "dob_ss", "dob_rest_state", "small_gain_margin", "tau_robust_range",
+    "G_UY", "G_DY", "dob_ss", "dob_rest_state", "dob_steady_motion_state", "small_gain_margin", "tau_robust_range",
 ]
 
 
@@ -205,6 +205,18 @@ def dob_rest_state(dob: ct.StateSpace, y0: float, v0: float = 0.0) -> np.ndarray
     ``−Q(0)·v0 = −v0``, since ``Q G_n⁻¹`` has a zero at s = 0).
     """
     return -np.linalg.solve(dob.A, dob.B @ np.array([y0, v0]))
+
+
+def dob_steady_motion_state(dob: ct.StateSpace, y0: float, ydot0: float, K_an: float) -> np.ndarray:
+    """Observer state at t = 0 after steady motion y = y0 + ẏ0·t with the nominal input v = ẏ0/K_an.
+
+    The filter states are then affine in t, x(t) = a + b t, with A b + B_y ẏ0 = 0
+    and A a + B [y0, v0] = b; d̂(0) = 0 because the nominal model explains the
+    motion exactly.  For ẏ0 = 0 this is :func:`dob_rest_state`.
+    """
+    v0 = ydot0 / K_an
+    b = -np.linalg.solve(dob.A, dob.B[:, 0] * ydot0)
+    return np.linalg.solve(dob.A, b - dob.B @ np.array([y0, v0]))
 
 
 def small_gain_margin(params: PaperParams = PAPER, n_freq: int = 4000) -> float:

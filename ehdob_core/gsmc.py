@@ -78,6 +78,14 @@ def switching_function(t, x_e, params: PaperParams = PAPER) -> np.ndarray:
     -------
     ndarray, shape (N,)
         s(t); the integral is the cumulative trapezoid, so s(t₀) = 0 exactly.
+
+    Notes
+    -----
+    The trapezoid is only as good as the grid: with the paper's k the error
+    dynamics have a mode near −18000 rad/s, which a grid coarser than ~10 µs
+    does not resolve, and s computed here from such samples is then wrong
+    even when the true s is zero.  The simulator integrates σ exactly instead
+    (:attr:`ehdob_core.simulate.SimResult.s`).
     """
     t = np.asarray(t, float)
     x_e = np.asarray(x_e, float)

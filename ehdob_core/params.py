@@ -176,7 +176,8 @@ PAPER = PaperParams()
 #: Modelling choices the paper leaves open, with the book's defaults.
 CONVENTIONS = {
     "angle unit in the simulation": "degrees (Sec. 4 states the scenario in deg)",
-    "load placement": "equivalent input disturbance d = −T_L/K_t added to the plant input (Eqs. (3)-(5), (8))",
+    "load placement": ("equivalent input disturbance d = −T_L/K_t added to the plant input (Eqs. (3)-(5), (8)); "
+                       "the valve-cylinder physics gives d = −(1 + s/(2ξ_hω_h))·T_L/K_t, whose lead the book drops"),
     "load sign": "opposes motion: T_L = J·ÿ + M_f0·sgn(ẏ) + K_d·ẏ + K_p·y",
     "angles inside T_L": "radians (J, K_d, K_p are per rad), so T_L uses y·π/180",
     "ω_hm, ξ_hm in Eqs. (8), (10)": "the nominal ω_hn, ξ_hn",

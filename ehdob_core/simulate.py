@@ -39,7 +39,7 @@ from threadpoolctl import ThreadpoolController
 
 from .params import PAPER, PaperParams
 from .plant import LOAD_MODELS, plant_ss
-from .dob import dob_ss, dob_rest_state, small_gain_margin
+from .dob import dob_ss, dob_steady_motion_state, small_gain_margin
 from .gsmc import CONTROLLER_INPUTS, SWITCH_MODES, check_theorem1, gsmc_ss
 from .pid import DERIVATIVE_MODES, pid_ss
 from .reference import SineReference, as_reference
@@ -218,7 +218,7 @@ _dob_cached = lru_cache(maxsize=64)(dob_ss)
 
 
 def _initial_state(scheme, params, x0, derivative, N, ref0, **mopts):
-    """Plant at x0, integrators at zero, DOB, filters and observer at rest at y(0)."""
+    """Plant at x0, integrators at zero, DOB in steady motion at (y, ẏ)(0), filters at rest at y(0)."""
     ctrl = controller_system(scheme, params, derivative, N, **mopts)
     xc = np.zeros(ctrl.nstates)
     labels = ctrl.state_labels
@@ -227,7 +227,8 @@ def _initial_state(scheme, params, x0, derivative, N, ref0, **mopts):
             xc[labels.index(name)] = x0[0]
     if "dob" in scheme:
         idx = [i for i, n in enumerate(labels) if n.startswith("dob_")]
-        xc[idx] = dob_rest_state(_dob_cached(_controller_params(params)), x0[0])
+        # at rest at y(0), or in steady motion at ẏ(0): d̂(0) = 0 either way
+        xc[idx] = dob_steady_motion_state(_dob_cached(_controller_params(params)), x0[0], x0[1], params.K_an)
     if derivative == "filtered" and scheme.startswith("pid"):
         xc[labels.index("pid_filt")] = (ref0[0] - x0[0]) / N
     return np.concatenate([x0, xc])

@@ -162,3 +162,16 @@ def test_small_gain_margin():
     assert 0 < m < 1      # the paper's τ is robustly stable against the model error
     taus, margins = dob.tau_robust_range(taus=[1e-4, 0.015, 0.1])
     assert margins[0] > margins[1] > margins[2]   # a faster Q sees more of Δ
+
+
+def test_dob_steady_motion_state():
+    D = dob.dob_ss()
+    y0, yd0 = 0.3, 62.8
+    x = dob.dob_steady_motion_state(D, y0, yd0, PAPER.K_an)
+    v0 = yd0 / PAPER.K_an
+    assert abs((D.C @ x + D.D @ [y0, v0])[0]) < 1e-9            # d̂(0) = 0
+    # the state keeps d̂ = 0 along y = y0 + ẏ0 t, v = v0 (steady motion of the nominal plant)
+    t = np.linspace(0, 0.2, 2001)
+    resp = ct.forced_response(D, t, np.vstack([y0 + yd0 * t, np.full(t.size, v0)]), X0=x)
+    assert np.max(np.abs(resp.outputs)) < 1e-6
+    np.testing.assert_allclose(dob.dob_steady_motion_state(D, y0, 0.0, PAPER.K_an), dob.dob_rest_state(D, y0))

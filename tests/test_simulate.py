@@ -243,3 +243,12 @@ def test_closed_form_loop_equals_control_interconnect(scheme, mopts):
     assert fast.state_labels == ref.state_labels and fast.output_labels == ref.output_labels
     for M in ("A", "B", "C", "D"):
         np.testing.assert_allclose(getattr(fast, M), getattr(ref, M), rtol=1e-12, atol=1e-9, err_msg=M)
+
+
+def test_matched_initial_state_tracks_perfectly_in_the_ideal_case():
+    # G_p = G_n, no load, x(0) = x_d(0): x_e ≡ 0 (Eq. (18)) and the DOB starts in steady motion
+    p = PAPER.nominal_as_actual()
+    x0 = tuple(eh.SineReference()(0.0)[:3])
+    for scheme in ("gsmc", "dob+gsmc"):
+        r = eh.simulate(scheme, 2.0, load="none", switch="eq", params=p, x0=x0)
+        assert r.max_abs() < TOL_DEG, scheme
