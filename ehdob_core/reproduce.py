@@ -21,27 +21,12 @@ the notebook prose are the same numbers.
 
 Every simulation goes through :func:`simulate`, a memoised wrapper around
 :func:`ehdob_core.simulate`, so a run that two parts need is computed once.
-
-Digital GSMC and the sampled spectral radius
---------------------------------------------
-The GSMC's integral state σ = c(A_n − b_n k)∫x_e feeds nothing but s, and s
-acts only through the switch value, which the linear stability test freezes.
-σ is therefore an inert integrator with an eigenvalue at exactly z = 1 that
-says nothing about loop stability, yet
-:func:`ehdob_core.simulate.sampled_spectral_radius` counts it, so (at the
-time of writing) it returns ρ = 1 and :func:`ehdob_core.simulate` refuses any
-``Ts`` for "gsmc"/"dob+gsmc".  :func:`sampled_spectral_radius` here drops such
-inert states (columns of the sampled A equal to a unit vector) and
-:func:`simulate` falls back to it only when the package's check rejects a
-``Ts`` that the corrected check accepts.  Once the package is fixed the
-fallback is never taken.
 """
 from __future__ import annotations
 
 import contextlib
 import csv
-import importlib
-import math
+import html
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -49,6 +34,7 @@ from pathlib import Path
 from typing import Callable, Iterable, Mapping
 
 import numpy as np
+import scipy.linalg
 import control as ct
 from matplotlib.figure import Figure
 
@@ -59,15 +45,15 @@ from . import gsmc as _gsmc
 from .simulate import SCHEMES, SimResult, controller_system
 from .simulate import simulate as _pkg_simulate
 from .simulate import critical_sample_time as _pkg_critical_sample_time
-from .simulate import sampled_spectral_radius as _pkg_sampled_spectral_radius
 
 __all__ = [
     "PAPER_SCHEMES", "PAPER_WINDOWS", "LABELS", "DEFAULT_TS", "TABLE_COLUMNS",
-    "simulate", "clear_cache", "sampled_spectral_radius", "critical_sample_time",
+    "simulate", "clear_cache", "sampled_poles", "sampled_spectral_radius", "critical_sample_time",
     "matched_x0", "initial_error", "default_windows", "run_paper_scenario",
-    "error_table", "table_markdown", "table_csv", "read_table_csv",
-    "scenario_facts", "theorem1_margin", "verdict", "ranking_holds",
-    "Variant", "variants", "variants_rows", "variants_markdown", "lqr_within_limit",
+    "error_table", "table_markdown", "table_csv", "read_table_csv", "Table", "markdown_table_html",
+    "scenario_facts", "sliding_prediction", "theorem1_margin", "verdict", "ranking_holds",
+    "Variant", "variants", "variants_rows", "variants_markdown", "PAPER_LQR_WEIGHTS", "lqr_scan",
+    "lqr_within_limit", "lqr_scan_markdown",
     "deadbeat_phi", "chattering", "chattering_rows", "chattering_markdown",
     "figure2", "figure3", "figure4", "write_outputs",
 ]
@@ -80,9 +66,12 @@ PAPER_WINDOWS = ((0.0, 2.0), (1.0, 2.0), (8.0, 10.0))
 LABELS = {"pid": "PID", "pid+dob": "PID+DOB", "gsmc": "GSMC", "dob+gsmc": "DOB+GSMC"}
 _COLORS = {"pid": "tab:orange", "pid+dob": "tab:green", "gsmc": "tab:purple", "dob+gsmc": "tab:blue"}
 #: Default sample time of the digital controllers of Figure 4 and of the
-#: "digital sgn" variant, s (10 kHz; the critical sample time of the paper's
-#: DOB+GSMC gains is only slightly longer, see :func:`critical_sample_time`).
-DEFAULT_TS = 1e-4
+#: "digital sgn" variant, s (20 kHz).  The paper's k puts a sliding pole at
+#: ≈ −18000 rad/s, so the sampled DOB+GSMC loop is stable only for Ts below
+#: ≈ 1.2e-4 s (:func:`critical_sample_time`); at 1e-4 s that pole maps to
+#: z ≈ −0.67 and rings at the Nyquist rate, at 5e-5 s to z ≈ +0.17 (well
+#: damped), so what is left in v is the chattering of the sampled sgn itself.
+DEFAULT_TS = 5e-5
 
 #: (key, header) of the table columns, in order.
 TABLE_COLUMNS = (
@@ -95,12 +84,9 @@ TABLE_COLUMNS = (
     ("switching_rate", "sgn(s) changes [1/s]"),
 )
 
-_SIM_OPTIONS = ("Ts", "switch", "phi", "load", "reference", "derivative", "N", "h", "params")
-_simmod = importlib.import_module("ehdob_core.simulate")
-
 
 # ---------------------------------------------------------------------------
-# simulation (memoised, with the digital-GSMC fallback)
+# simulation (memoised)
 # ---------------------------------------------------------------------------
 def _freeze(value):
     if isinstance(value, np.ndarray):
@@ -111,18 +97,12 @@ def _freeze(value):
 
 
 _CACHE: dict = {}
-_CACHE_MAX = 48
+_CACHE_MAX = 32
 
 
 def clear_cache() -> None:
     """Forget the memoised runs of :func:`simulate`."""
     _CACHE.clear()
-
-
-def _effective_params(kw) -> PaperParams:
-    params = kw.get("params", PAPER)
-    overrides = {k: v for k, v in kw.items() if k not in _SIM_OPTIONS}
-    return params.replace(**overrides) if overrides else params
 
 
 @contextlib.contextmanager
@@ -132,24 +112,16 @@ def _quiet_control():
         yield
 
 
-@contextlib.contextmanager
-def _corrected_radius():
-    """Temporarily let :func:`ehdob_core.simulate` use :func:`sampled_spectral_radius` below."""
-    original = _simmod.sampled_spectral_radius
-    _simmod.sampled_spectral_radius = sampled_spectral_radius
-    try:
-        yield
-    finally:
-        _simmod.sampled_spectral_radius = original
+def simulate(scheme: str, t_final: float = 10.0, *, memo: bool = True, **kw) -> SimResult:
+    """:func:`ehdob_core.simulate` with memoisation (same arguments → the same result object).
 
-
-def simulate(scheme: str, t_final: float = 10.0, **kw) -> SimResult:
-    """:func:`ehdob_core.simulate` with memoisation (same arguments, same result object).
-
-    With ``Ts`` given, a rejection caused only by the GSMC's inert integrator
-    (see the module docstring) is retried with the corrected spectral radius;
-    every other error propagates unchanged.
+    Runs are kept for the life of the process (at most a few dozen; see
+    :func:`clear_cache`); arguments that cannot be hashed, or ``memo=False``,
+    bypass the memo (for scans whose runs are only summarised).
     """
+    if not memo:
+        with _quiet_control():
+            return _pkg_simulate(scheme, t_final, **kw)
     key = (scheme, float(t_final), tuple(sorted((k, _freeze(v)) for k, v in kw.items())))
     try:
         hit = _CACHE.get(key)
@@ -158,20 +130,7 @@ def simulate(scheme: str, t_final: float = 10.0, **kw) -> SimResult:
     if hit is not None:
         return hit
     with _quiet_control():
-        try:
-            res = _pkg_simulate(scheme, t_final, **kw)
-        except ValueError:
-            Ts = kw.get("Ts")
-            if Ts is None or "gsmc" not in scheme or not (np.isfinite(Ts) and Ts > 0):
-                raise
-            p = _effective_params(kw)
-            opts = dict(load=kw.get("load", "paper"), derivative=kw.get("derivative", "velocity"),
-                        N=kw.get("N", 1000.0))
-            if not (_pkg_sampled_spectral_radius(scheme, Ts, p, **opts) >= 1
-                    and sampled_spectral_radius(scheme, Ts, p, **opts) < 1):
-                raise
-            with _corrected_radius():
-                res = _pkg_simulate(scheme, t_final, **kw)
+        res = _pkg_simulate(scheme, t_final, **kw)
     if key is not None:
         if len(_CACHE) >= _CACHE_MAX:
             _CACHE.pop(next(iter(_CACHE)))
@@ -179,14 +138,14 @@ def simulate(scheme: str, t_final: float = 10.0, **kw) -> SimResult:
     return res
 
 
-def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
-                            derivative: str = "velocity", N: float = 1000.0) -> float:
-    """Spectral radius of the loop sampled at Ts (ZOH controller, switch value frozen), inert states dropped.
+def sampled_poles(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
+                  derivative: str = "velocity", N: float = 1000.0) -> np.ndarray:
+    """Eigenvalues (z-plane) of the loop sampled at Ts (ZOH controller, switch value frozen), inert states dropped.
 
-    Same loop as :func:`ehdob_core.simulate.sampled_spectral_radius`, except
-    that a state whose column of the sampled A is a unit vector (it is driven
-    by the loop but drives nothing, eigenvalue exactly 1: the GSMC's σ) is
-    left out, because it cannot destabilise anything.
+    The loop of :func:`ehdob_core.simulate.sampled_spectral_radius` (whose
+    max |z| this reproduces); a state whose column of the sampled A is a unit
+    vector (driven by the loop, driving nothing, z = 1 exactly: the GSMC's
+    σ) is left out because it cannot destabilise anything.
     """
     if not (np.isfinite(Ts) and Ts > 0):
         raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
@@ -199,32 +158,24 @@ def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER,
     n = A.shape[0]
     inert = [j for j in range(n) if np.allclose(A[:, j], np.eye(n)[:, j], rtol=0, atol=1e-13)]
     keep = [j for j in range(n) if j not in inert]
-    return float(np.max(np.abs(np.linalg.eigvals(A[np.ix_(keep, keep)])))) if keep else 0.0
+    return np.linalg.eigvals(A[np.ix_(keep, keep)]) if keep else np.zeros(0)
 
 
-def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper",
-                         lo: float = 1e-7, hi: float = 0.1, rtol: float = 1e-4) -> float:
-    """Longest stable Ts of the sampled loop: the package's value, or (if it fails) the corrected one.
+def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
+                            derivative: str = "velocity", N: float = 1000.0) -> float:
+    """max |z| of :func:`sampled_poles` (< 1: the sampled loop is stable for small perturbations).
 
-    :func:`ehdob_core.critical_sample_time` is used first; if it raises
-    because of the GSMC's inert integrator (ρ = 1 at any Ts), the same
-    bisection is run on :func:`sampled_spectral_radius`.
+    Equals :func:`ehdob_core.sampled_spectral_radius`; kept here so that
+    :func:`sampled_poles` can be checked against the package.
     """
+    z = sampled_poles(scheme, Ts, params, load, derivative, N)
+    return float(np.max(np.abs(z))) if z.size else 0.0
+
+
+def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper", **kw) -> float:
+    """:func:`ehdob_core.critical_sample_time` (longest stable Ts of the sampled loop), warnings muted."""
     with _quiet_control():
-        try:
-            return float(_pkg_critical_sample_time(scheme, params, load, lo=lo, hi=hi, rtol=rtol))
-        except ValueError:
-            if sampled_spectral_radius(scheme, lo, params, load) >= 1:
-                raise
-    if sampled_spectral_radius(scheme, hi, params, load) < 1:
-        return hi
-    while hi - lo > rtol * lo:
-        mid = math.sqrt(lo * hi)
-        if sampled_spectral_radius(scheme, mid, params, load) < 1:
-            lo = mid
-        else:
-            hi = mid
-    return lo
+        return float(_pkg_critical_sample_time(scheme, params, load, **kw))
 
 
 # ---------------------------------------------------------------------------
@@ -368,12 +319,86 @@ def _fmt(x) -> str:
     return f"{x:.4g}"
 
 
+def _md_cell(x) -> str:
+    return _fmt(x).replace("|", "\\|")
+
+
+def _md_table(columns, rows, left=("label", "window", "variant")) -> str:
+    """A pipe table; '|' inside cells is escaped, text columns left-aligned, numbers right-aligned."""
+    head = "| " + " | ".join(_md_cell(h) for _, h in columns) + " |"
+    rule = "|" + "|".join(":---" if k in left else "---:" for k, _ in columns) + "|"
+    body = ["| " + " | ".join(_md_cell(r[k]) for k, _ in columns) + " |" for r in rows]
+    return "\n".join([head, rule, *body]) + "\n"
+
+
+class Table:
+    """A table for notebooks: shows as Markdown in Jupyter and as HTML where HTML wins (a built book).
+
+    ``Table(md)`` wraps a pipe table produced by this module (e.g.
+    :func:`table_markdown`); ``str(Table(md))`` is the Markdown text.
+    Displaying HTML as well matters because MyST-NB renders ``text/markdown``
+    outputs as CommonMark by default, which has no tables.
+    """
+
+    def __init__(self, markdown: str):
+        self.markdown = str(markdown)
+
+    def __str__(self):
+        return self.markdown
+
+    def _repr_markdown_(self):
+        return self.markdown
+
+    def _repr_html_(self):
+        return markdown_table_html(self.markdown)
+
+
+def _split_row(line: str) -> list[str]:
+    cells, cur, i = [], "", 0
+    body = line.strip()[1:-1] if line.strip().endswith("|") else line.strip()[1:]
+    while i < len(body):
+        if body[i] == "\\" and i + 1 < len(body) and body[i + 1] == "|":
+            cur += "|"
+            i += 2
+            continue
+        if body[i] == "|":
+            cells.append(cur.strip())
+            cur = ""
+        else:
+            cur += body[i]
+        i += 1
+    cells.append(cur.strip())
+    return cells
+
+
+def markdown_table_html(markdown: str) -> str:
+    """HTML of the pipe tables written by this module (other lines become paragraphs)."""
+    out, lines, i = [], markdown.strip("\n").splitlines(), 0
+    while i < len(lines):
+        line = lines[i]
+        if line.startswith("|") and i + 1 < len(lines) and set(lines[i + 1].replace(" ", "")) <= set("|:-"):
+            head = _split_row(line)
+            align = ["right" if a.strip().endswith(":") and not a.strip().startswith(":") else "left"
+                     for a in _split_row(lines[i + 1])]
+            rows = []
+            i += 2
+            while i < len(lines) and lines[i].startswith("|"):
+                rows.append(_split_row(lines[i]))
+                i += 1
+            th = "".join(f'<th style="text-align:{a}">{html.escape(c)}</th>' for c, a in zip(head, align))
+            body = "".join("<tr>" + "".join(f'<td style="text-align:{a}">{html.escape(c)}</td>'
+                                            for c, a in zip(r, align)) + "</tr>" for r in rows)
+            out.append(f'<table class="ehdob-table"><thead><tr>{th}</tr></thead><tbody>{body}</tbody></table>')
+        else:
+            if line.strip():
+                out.append(f"<p>{html.escape(line)}</p>")
+            i += 1
+    return "\n".join(out)
+
+
 def table_markdown(rows: list[dict], columns=TABLE_COLUMNS) -> str:
     """The rows as a Markdown (pipe) table, numbers to 4 significant digits."""
-    head = "| " + " | ".join(h for _, h in columns) + " |"
-    rule = "|" + "|".join(":---" if k in ("label", "window") else "---:" for k, _ in columns) + "|"
-    body = ["| " + " | ".join(_fmt(r[k]) for k, _ in columns) + " |" for r in rows]
-    return "\n".join([head, rule, *body]) + "\n"
+    return _md_table(columns, rows)
 
 
 _CSV_FIELDS = ("scheme", "label", "window", "t0", "t1", "rms_e", "max_e", "peak_v", "tv_v",
@@ -412,8 +437,8 @@ def scenario_facts(params: PaperParams = PAPER) -> dict:
 
     Keys: ``x_e0`` (x_d(0) − x(0)), ``sliding_poles`` (eig of A_n − b_n k,
     Eq. (18)), ``slow_time_constant`` (1/min|Re λ|, s), ``fast_pole``,
-    ``cb`` (c·b_n), ``q``, ``max_abs_d`` is not here (it needs a run: see
-    :func:`theorem1_margin`).
+    ``cb`` (c·b_n), ``q`` and ``hurwitz`` (condition (1) of Theorem 1).
+    Condition (2) needs a run: see :func:`theorem1_margin`.
     """
     chk = _gsmc.check_theorem1(params)
     eig = np.asarray(chk.eigenvalues)
@@ -424,8 +449,22 @@ def scenario_facts(params: PaperParams = PAPER) -> dict:
 
 
 def sliding_prediction(t, params: PaperParams = PAPER) -> np.ndarray:
-    """e(t) of ideal sliding from the scenario's x_e(0): first row of expm((A_n − b_n k)t)·x_e(0), Eq. (18)."""
-    return _gsmc.sliding_error_response(np.asarray(t, float), initial_error(params), params)[0]
+    """e(t) of ideal sliding from the scenario's x_e(0): first row of expm((A_n − b_n k)t)·x_e(0), Eq. (18).
+
+    On a uniform grid starting at 0 the exponential is taken once and
+    applied step by step (exact); otherwise
+    :func:`ehdob_core.gsmc.sliding_error_response` is used point by point.
+    """
+    t = np.asarray(t, float)
+    x = initial_error(params)
+    if t.ndim == 1 and t.size > 2 and t[0] == 0.0 and np.allclose(np.diff(t), t[1] - t[0], rtol=1e-9, atol=0):
+        Phi = scipy.linalg.expm(_gsmc.closed_loop_matrix(params) * (t[1] - t[0]))
+        out = np.empty(t.size)
+        for i in range(t.size):
+            out[i] = x[0]
+            x = Phi @ x
+        return out
+    return _gsmc.sliding_error_response(t, x, params)[0]
 
 
 def theorem1_margin(result: SimResult, t0=None, t1=None) -> dict:
@@ -495,30 +534,35 @@ class Variant:
     notes: dict = field(default_factory=dict)   #: numbers that explain the variant
 
 
-def lqr_within_limit(v_limit: float, t_final: float = 10.0, weights=(1e1, 1e2, 1e3, 1e4, 1e5, 1e6),
-                     params: PaperParams = PAPER, **opts) -> dict:
-    """The fastest LQR gain k = lqr(A_n, b_n, diag(Q11, 0, 0), 1) whose DOB+GSMC run keeps |v| ≤ v_limit.
+#: LQR weights Q = diag(Q11, Q22, Q33), R = 1 that reproduce the paper's k to all printed digits.
+PAPER_LQR_WEIGHTS = (0.1, 0.01, 0.01)
 
-    The paper's k₁ = 0.3162 = √0.1 is the k₁ of this family with Q11 = 0.1;
-    larger Q11 gives faster sliding poles and a larger initial kick of v.
-    Returns ``Q11, k, poles, peak_v, result`` of the largest admissible
-    weight (``None`` values if none is admissible) and ``tried``
-    (Q11 → peak |v|).
+
+def lqr_scan(weights=(1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6), Q_rest=PAPER_LQR_WEIGHTS[1:],
+             t_final: float = 10.0, params: PaperParams = PAPER, windows=None, **opts) -> list[dict]:
+    """DOB+GSMC runs with k = ``lqr(A_n, b_n, diag(Q11, *Q_rest), R = 1)`` for each Q11 in ``weights``.
+
+    With the default ``Q_rest`` = (0.01, 0.01) the family contains the
+    paper's k (Q11 = 0.1); larger Q11 gives faster sliding poles.  Returns
+    one dict per weight: ``Q11, Q_rest, k, poles, peak_v`` (max |v| over the
+    run), ``rms`` (window → RMS e; default :func:`default_windows`) and
+    ``result`` (the run, not memoised: drop what you do not keep).
     """
-    best, tried = None, {}
+    out = []
     for w in sorted(weights):
-        k = tuple(float(x) for x in _gsmc.lqr_gain(params, Q=(w, 0.0, 0.0), R=1.0))
-        r = simulate("dob+gsmc", t_final, params=params, k=k, **opts)
-        peak = r.max_abs(signal="v")
-        tried[w] = peak
-        if peak <= v_limit:
-            best = dict(Q11=w, k=k, poles=np.linalg.eigvals(_gsmc.closed_loop_matrix(params, k)),
-                        peak_v=peak, result=r)
-    if best is None:
-        best = dict(Q11=None, k=None, poles=None, peak_v=None, result=None)
-    best["tried"] = tried
-    best["v_limit"] = float(v_limit)
-    return best
+        k = tuple(float(x) for x in _gsmc.lqr_gain(params, Q=(w, *Q_rest), R=1.0))
+        r = simulate("dob+gsmc", t_final, params=params, k=k, memo=False, **opts)
+        wins = default_windows(float(r.t[-1])) if windows is None else _check_windows(windows, float(r.t[-1]))
+        out.append(dict(Q11=float(w), Q_rest=tuple(Q_rest), k=k,
+                        poles=np.linalg.eigvals(_gsmc.closed_loop_matrix(params, k)),
+                        peak_v=r.max_abs(signal="v"), rms={wi: r.rms(*wi) for wi in wins}, result=r))
+    return out
+
+
+def lqr_within_limit(v_limit: float, scan: list[dict]) -> dict | None:
+    """The entry of :func:`lqr_scan` with the largest Q11 whose peak |v| ≤ v_limit (None if there is none)."""
+    ok = [e for e in scan if e["peak_v"] <= v_limit]
+    return max(ok, key=lambda e: e["Q11"]) if ok else None
 
 
 def variants(base: Mapping[str, SimResult] | None = None, t_final: float = 10.0, Ts: float = DEFAULT_TS,
@@ -538,7 +582,9 @@ def variants(base: Mapping[str, SimResult] | None = None, t_final: float = 10.0,
         k from LQR with Q = diag(Q11, 0, 0), R = 1, the largest Q11 on a grid
         whose DOB+GSMC run stays within ``v_limit`` (default: the peak |v| of
         the paper's PID run: an actuator sized for the baseline);
-        PID and PID+DOB are the paper runs.
+        PID and PID+DOB are the paper runs.  The notes also hold the scan of
+        the paper's own family Q = diag(Q11, 0.01, 0.01) (:func:`lqr_scan`),
+        in which faster poles cost a larger kick of v.
     ``late window``
         The paper runs, judged over the last 2 s only (steady state).
     ``digital sgn``
@@ -551,7 +597,7 @@ def variants(base: Mapping[str, SimResult] | None = None, t_final: float = 10.0,
     if base is None:
         base = run_paper_scenario(t_final, PAPER_SCHEMES)
     base = {s: base[s] for s in PAPER_SCHEMES}
-    t_final = min(float(r.t[-1]) for r in base.values())
+    t_final = round(min(float(r.t[-1]) for r in base.values()), 9)
     wins = default_windows(t_final)
     out = {}
 
@@ -570,14 +616,20 @@ def variants(base: Mapping[str, SimResult] | None = None, t_final: float = 10.0,
         {s: simulate(s, t_final, x0=x0v) for s in PAPER_SCHEMES}, x0=x0v)
 
     limit = float(base["pid"].max_abs(signal="v")) if v_limit is None else float(v_limit)
-    fast = lqr_within_limit(limit, t_final)
-    if fast["result"] is not None:
+    scan_paper = lqr_scan(Q_rest=PAPER_LQR_WEIGHTS[1:], t_final=t_final)
+    scan_free = lqr_scan(Q_rest=(0.0, 0.0), t_final=t_final)
+    fast = lqr_within_limit(limit, scan_free)
+    notes = dict(v_limit=limit, scan_paper=scan_paper, scan_free=scan_free,
+                 paper_family_admissible=lqr_within_limit(limit, scan_paper))
+    for e in scan_paper + scan_free:          # keep only the run the variant uses
+        if e is not fast:
+            e["result"] = None
+    if fast is not None:
         poles = ", ".join(f"{p:.4g}" for p in fast["poles"])
         add("faster k", f"k = LQR(Q = diag({fast['Q11']:g}, 0, 0), R = 1) = "
             f"[{', '.join(f'{x:.4g}' for x in fast['k'])}], poles {poles}; peak |v| ≤ {limit:.4g} V",
             {"pid": base["pid"], "pid+dob": base["pid+dob"], "dob+gsmc": fast["result"]},
-            Q11=fast["Q11"], k=fast["k"], poles=fast["poles"], peak_v=fast["peak_v"], v_limit=limit,
-            tried=fast["tried"])
+            Q11=fast["Q11"], k=fast["k"], poles=fast["poles"], peak_v=fast["peak_v"], **notes)
     else:
         say(f"variant 'faster k': no LQR weight keeps |v| ≤ {limit:.4g} V")
 
@@ -612,10 +664,23 @@ def variants_markdown(vars_: Mapping[str, Variant]) -> str:
     for r in variants_rows(vars_):
         rows.append({**r, "rms_holds": "holds" if r["rms_holds"] else "fails",
                      "max_holds": "holds" if r["max_holds"] else "fails"})
-    head = "| " + " | ".join(h for _, h in cols) + " |"
-    rule = "|" + "|".join(":---" if k in ("variant", "window") else "---:" for k, _ in cols) + "|"
-    body = ["| " + " | ".join(_fmt(r[k]) for k, _ in cols) + " |" for r in rows]
-    return "\n".join([head, rule, *body]) + "\n"
+    return _md_table(cols, rows)
+
+
+def lqr_scan_markdown(scan: list[dict], window=(0.0, 2.0)) -> str:
+    """Markdown table of an :func:`lqr_scan`: weights, k, sliding poles, peak |v|, RMS e over ``window``."""
+    window = tuple(float(x) for x in window)
+    cols = [("Q", "Q = diag(Q11, Q22, Q33)"), ("k", "k"), ("poles", "sliding poles [rad/s]"),
+            ("peak_v", "peak |v| [V]"), ("rms", f"RMS e {window[0]:g}-{window[1]:g} s [deg]")]
+    rows = []
+    for e in scan:
+        rows.append(dict(
+            Q=", ".join(f"{x:g}" for x in (e["Q11"], *e["Q_rest"])),
+            k=", ".join(f"{x:.4g}" for x in e["k"]),
+            poles=", ".join(f"{p.real:.4g}" + (f"{p.imag:+.3g}j" if abs(p.imag) > 1e-9 else "")
+                            for p in e["poles"]),
+            peak_v=e["peak_v"], rms=e["rms"][window]))
+    return _md_table(cols, rows, left=("Q", "k", "poles"))
 
 
 # ---------------------------------------------------------------------------
@@ -637,29 +702,35 @@ def deadbeat_phi(Ts: float, params: PaperParams = PAPER) -> float:
 
 
 def chattering(base: SimResult | None = None, t_final: float = 10.0, Ts: float = DEFAULT_TS,
-               phi: float | None = None, progress: Callable[[str], None] | None = None) -> dict:
+               phi: float | None = None, extra_Ts: Iterable[float] = (),
+               progress: Callable[[str], None] | None = None) -> dict:
     """DOB+GSMC controller output v under four realisations of sgn(s) (Figure 4).
 
     Keys (in this order): ``relay`` (the continuous-time run with sgn held
     per integration step: ``base`` if given), ``eq`` (a: ideal sliding, the
     equivalent control), ``digital`` (b: sgn sampled at ``Ts``), ``sat``
     (c: boundary layer sat(s/φ) at the same ``Ts``; φ defaults to
-    :func:`deadbeat_phi`).  Values are ``(label, SimResult)``.
+    :func:`deadbeat_phi`), then ``digital@<Ts>`` for every sample time in
+    ``extra_Ts``.  Values are ``(label, SimResult)``.
     """
     say = progress or (lambda msg: None)
     crit = critical_sample_time("dob+gsmc")
-    if not Ts < crit:
-        raise ValueError(f"Ts = {Ts:g} s is not below the critical sample time {crit:.4g} s of the DOB+GSMC loop")
+    for T in (Ts, *extra_Ts):
+        if not (np.isfinite(T) and 0 < T < crit):
+            raise ValueError(f"Ts = {T!r} s must be > 0 and below the critical sample time {crit:.4g} s "
+                             f"of the DOB+GSMC loop with these gains")
     phi = deadbeat_phi(Ts) if phi is None else float(phi)
     if base is None:
         base = simulate("dob+gsmc", t_final)
-    t_final = float(base.t[-1])
+    t_final = round(float(base.t[-1]), 9)
     out = {"relay": (f"relay sgn(s), continuous (held per step h = {base.h:g} s)", base)}
     t = time.perf_counter()
     out["eq"] = ("(a) ideal sliding: equivalent control", simulate("dob+gsmc", t_final, switch="eq"))
     out["digital"] = (f"(b) digital sgn(s), Ts = {Ts:g} s", simulate("dob+gsmc", t_final, Ts=Ts))
     out["sat"] = (f"(c) boundary layer sat(s/φ), φ = {phi:.3g}, Ts = {Ts:g} s",
                   simulate("dob+gsmc", t_final, Ts=Ts, switch="sat", phi=phi))
+    for T in extra_Ts:
+        out[f"digital@{T:g}"] = (f"digital sgn(s), Ts = {T:g} s", simulate("dob+gsmc", t_final, Ts=T))
     say(f"simulated DOB+GSMC chattering variants (eq, digital sgn, boundary layer) in "
         f"{time.perf_counter() - t:.2f} s")
     return out
@@ -691,16 +762,30 @@ def chattering_markdown(rows: list[dict]) -> str:
     """Markdown table of :func:`chattering_rows`."""
     cols = [("label", "Realisation of sgn(s)"), ("window", "Window [s]"), ("rms_e", "RMS e [deg]"),
             ("peak_v", "peak |v| [V]"), ("tv_v", "TV(v) [V]"), ("switching_rate", "sign changes [1/s]"),
-            ("hf_rms", "RMS(v − v_eq) [V]"), ("hf_peak", "max|v − v_eq| [V]")]
-    head = "| " + " | ".join(h for _, h in cols) + " |"
-    rule = "|" + "|".join(":---" if k in ("label", "window") else "---:" for k, _ in cols) + "|"
-    body = ["| " + " | ".join(_fmt(r[k]) for k, _ in cols) + " |" for r in rows]
-    return "\n".join([head, rule, *body]) + "\n"
+            ("hf_rms", "RMS(v − v_eq) [V]"), ("hf_peak", "max |v − v_eq| [V]")]
+    return _md_table(cols, rows)
 
 
 # ---------------------------------------------------------------------------
 # figures
 # ---------------------------------------------------------------------------
+def _envelope(t, x, n_bins: int = 2000):
+    """Min/max envelope of x over n_bins time bins (for plotting long runs: same look, fewer points)."""
+    t, x = np.asarray(t), np.asarray(x)
+    if t.size <= 4 * n_bins:
+        return t, x
+    edges = np.linspace(0, t.size, n_bins + 1).astype(int)
+    lo = np.minimum.reduceat(x, edges[:-1])
+    hi = np.maximum.reduceat(x, edges[:-1])
+    tb = t[edges[:-1]]
+    te = t[np.minimum(edges[1:], t.size) - 1]
+    i_lo = np.array([a + np.argmin(x[a:b]) for a, b in zip(edges[:-1], edges[1:])])
+    first_is_min = i_lo <= np.array([a + np.argmax(x[a:b]) for a, b in zip(edges[:-1], edges[1:])])
+    y1 = np.where(first_is_min, lo, hi)
+    y2 = np.where(first_is_min, hi, lo)
+    return np.column_stack([tb, te]).ravel(), np.column_stack([y1, y2]).ravel()
+
+
 def _span(results) -> float:
     return min(float(r.t[-1]) for r in results.values())
 
@@ -715,10 +800,10 @@ def figure2(results: Mapping[str, SimResult], zoom=(0.0, 2.0)) -> Figure:
     r0 = next(iter(results.values()))
     for ax, (t0, t1) in zip(axes, panels):
         m = (r0.t >= t0) & (r0.t <= t1)
-        ax.plot(r0.t[m], r0.yd[m], color="k", lw=2.2, alpha=0.35, label="$y_d$ (reference)")
+        ax.plot(*_envelope(r0.t[m], r0.yd[m]), color="k", lw=2.2, alpha=0.35, label="$y_d$ (reference)")
         for sc, r in results.items():
             m = (r.t >= t0) & (r.t <= t1)
-            ax.plot(r.t[m], r.y[m], color=_COLORS.get(sc), lw=1.1, label=f"$y$, {LABELS.get(sc, sc)}")
+            ax.plot(*_envelope(r.t[m], r.y[m]), color=_COLORS.get(sc), lw=1.1, label=f"$y$, {LABELS.get(sc, sc)}")
         ax.set_xlim(t0, t1)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("angle [deg]")
@@ -727,7 +812,7 @@ def figure2(results: Mapping[str, SimResult], zoom=(0.0, 2.0)) -> Figure:
                       f"[{r0.params.x0[0]:g}°, {r0.params.x0[1]:.3g}°/s, {r0.params.x0[2]:g}°/s²]")
     if len(panels) > 1:
         axes[1].set_title(f"zoom {panels[1][0]:g}-{panels[1][1]:g} s")
-    axes[0].legend(loc="upper right", fontsize=8, ncol=2)
+    axes[0].legend(loc="lower right", fontsize=8, ncol=2)
     return fig
 
 
@@ -737,8 +822,8 @@ def figure3(results: Mapping[str, SimResult]) -> Figure:
     fig = Figure(figsize=(9.0, 6.4), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     for sc, r in results.items():
-        ax1.plot(r.t, r.e, color=_COLORS.get(sc), lw=1.0, label=LABELS.get(sc, sc))
-        ax2.semilogy(r.t, np.maximum(np.abs(r.e), 1e-6), color=_COLORS.get(sc), lw=0.8,
+        ax1.plot(*_envelope(r.t, r.e), color=_COLORS.get(sc), lw=1.0, label=LABELS.get(sc, sc))
+        ax2.semilogy(*_envelope(r.t, np.maximum(np.abs(r.e), 1e-6)), color=_COLORS.get(sc), lw=0.8,
                      label=LABELS.get(sc, sc))
     ax1.set_ylabel("e = $y_d - y$ [deg]")
     ax2.set_ylabel("|e| [deg] (log)")
@@ -762,7 +847,7 @@ def figure4(data, zoom=None) -> Figure:
         its ``"dob+gsmc"`` run is shown) or the output of :func:`chattering`
         (key → (label, SimResult)): one row of panels per realisation.
     zoom : (t0, t1), optional
-        Zoom window in steady tracking (default 20 ms centred 1 s before the end).
+        Zoom window in steady tracking (default 5 ms centred 1 s before the end).
     """
     if not data:
         raise ValueError("figure4 needs at least one run")
@@ -778,21 +863,27 @@ def figure4(data, zoom=None) -> Figure:
     t_end = min(float(r.t[-1]) for _, r in rows)
     if zoom is None:
         c = max(t_end - 1.0, t_end / 2)
-        zoom = (max(0.0, c - 0.01), min(t_end, c + 0.01))
+        zoom = (max(0.0, c - 0.0025), min(t_end, c + 0.0025))
     zoom = _check_windows([zoom], t_end)[0]
     fig = Figure(figsize=(10.0, 1.0 + 2.1 * len(rows)), layout="constrained")
     axes = fig.subplots(len(rows), 2, squeeze=False, gridspec_kw=dict(width_ratios=(2.2, 1)))
     for (label, r), (axl, axr) in zip(rows, axes):
-        axl.plot(r.t, r.v, lw=0.5, color="tab:blue")
+        axl.plot(*_envelope(r.t, r.v), lw=0.5, color="tab:blue")
         axl.set_xlim(0, t_end)
         axl.set_ylabel("v [V]")
         axl.set_title(label, fontsize=9, loc="left")
         m = (r.t >= zoom[0]) & (r.t <= zoom[1])
         axr.plot(r.t[m], r.v[m], lw=0.8, color="tab:blue", drawstyle="steps-post")
         axr.set_xlim(*zoom)
-        axr.set_title(f"zoom {zoom[0]:g}-{zoom[1]:g} s", fontsize=9)
+        axr.set_title(f"zoom {zoom[0]:g}-{zoom[1]:g} s (common scale)", fontsize=9)
         for ax in (axl, axr):
             ax.grid(alpha=0.3)
+    # one scale for all zooms: the chattering is compared, not rescaled away
+    zs = [r.v[(r.t >= zoom[0]) & (r.t <= zoom[1])] for _, r in rows]
+    lo, hi = min(float(z.min()) for z in zs if z.size), max(float(z.max()) for z in zs if z.size)
+    pad = 0.05 * max(hi - lo, 1e-3)
+    for axr in axes[:, 1]:
+        axr.set_ylim(lo - pad, hi + pad)
     axes[-1, 0].set_xlabel("t [s]")
     axes[-1, 1].set_xlabel("t [s]")
     fig.suptitle("Figure 4 (rebuilt): DOB+GSMC controller output v = u − d̂ (Eq. (19))")
