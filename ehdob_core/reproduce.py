@@ -44,7 +44,7 @@ from .reference import SineReference
 from . import gsmc as _gsmc
 from .simulate import SCHEMES, SimResult, controller_system
 from .simulate import simulate as _pkg_simulate
-from .simulate import critical_sample_time as _pkg_critical_sample_time
+from .simulate import critical_sample_time, sampled_poles, sampled_spectral_radius   # re-exported
 
 __all__ = [
     "PAPER_SCHEMES", "PAPER_WINDOWS", "LABELS", "DEFAULT_TS", "TABLE_COLUMNS",
@@ -138,49 +138,6 @@ def simulate(scheme: str, t_final: float = 10.0, *, memo: bool = True, **kw) -> 
     return res
 
 
-def sampled_poles(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
-                  derivative: str = "velocity", N: float = 1000.0) -> np.ndarray:
-    """Eigenvalues (z-plane) of the loop sampled at Ts (ZOH controller, switch value frozen), inert states dropped.
-
-    The loop of :func:`ehdob_core.simulate.sampled_spectral_radius` (whose
-    max |z| this reproduces); a state whose column of the sampled A is a unit
-    vector (driven by the loop, driving nothing, z = 1 exactly: the GSMC's
-    σ) is left out because it cannot destabilise anything.
-    """
-    if not (np.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
-    with _quiet_control():
-        ctrl = ct.sample_system(controller_system(scheme, params, derivative, N), Ts, method="zoh")
-        plant = ct.sample_system(plant_ss(params, load), Ts, method="zoh")
-        cl = ct.interconnect([plant, ctrl], inplist=["yd", "yd1", "yd2", "yd3", "s0", "w", "fric"],
-                             outlist=["y"])
-    A = np.asarray(cl.A)
-    n = A.shape[0]
-    inert = [j for j in range(n) if np.allclose(A[:, j], np.eye(n)[:, j], rtol=0, atol=1e-13)]
-    keep = [j for j in range(n) if j not in inert]
-    return np.linalg.eigvals(A[np.ix_(keep, keep)]) if keep else np.zeros(0)
-
-
-def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
-                            derivative: str = "velocity", N: float = 1000.0) -> float:
-    """max |z| of :func:`sampled_poles` (< 1: the sampled loop is stable for small perturbations).
-
-    Equals :func:`ehdob_core.sampled_spectral_radius`; kept here so that
-    :func:`sampled_poles` can be checked against the package.
-    """
-    z = sampled_poles(scheme, Ts, params, load, derivative, N)
-    return float(np.max(np.abs(z))) if z.size else 0.0
-
-
-def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper", **kw) -> float:
-    """:func:`ehdob_core.critical_sample_time` (longest stable Ts of the sampled loop), warnings muted."""
-    with _quiet_control():
-        return float(_pkg_critical_sample_time(scheme, params, load, **kw))
-
-
-# ---------------------------------------------------------------------------
-# scenario
-# ---------------------------------------------------------------------------
 def _reference_state(params: PaperParams = PAPER) -> np.ndarray:
     return SineReference(params.amplitude, params.frequency)(np.zeros(1))[:3, 0]
 

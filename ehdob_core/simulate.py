@@ -46,7 +46,8 @@ from .reference import SineReference, as_reference
 from .measurement import MEASUREMENTS, DEFAULT_OMEGA_F, DEFAULT_OBSERVER_POLES, differentiator_ss, observer_ss
 
 __all__ = ["SCHEMES", "SimulationDiverged", "SimResult", "simulate", "closed_loop_system",
-           "controller_system", "sampled_spectral_radius", "critical_sample_time", "DEFAULT_H"]
+           "closed_loop_interconnect", "controller_system", "sampled_poles", "sampled_spectral_radius",
+           "critical_sample_time", "DEFAULT_H"]
 
 SCHEMES = ("pid", "pid+dob", "gsmc", "dob+gsmc")
 
@@ -170,26 +171,18 @@ def closed_loop_interconnect(scheme: str, params: PaperParams = PAPER, load: str
                            inputs=_EX_INPUTS + ["w", "fric", "n"], outputs=_OUTPUTS, name=f"{scheme} loop")
 
 
-@lru_cache(maxsize=256)
-def closed_loop_system(scheme: str, params: PaperParams = PAPER, load: str = "paper",
-                       derivative: str = "velocity", N: float = 1000.0, **measurement) -> ct.StateSpace:
-    """Plant + loads + controller as one LTI system.
+def _close_loop(plant, ctrl):
+    """A, B, C, D of plant + controller in feedback (continuous or discrete alike).
 
-    Inputs ``yd, yd1, yd2, yd3, s0, w, fric, n``; outputs ``y, ydot, yddot, u,
-    v, d, d_hat, s``; states: the plant's [y, ẏ, ÿ], then the controller's.
-    ``n`` is added to the measured position (noise and quantisation error);
-    ``**measurement`` are the estimator options of :func:`controller_system`.
-
-    The loop is closed by the block formula below rather than by
-    :func:`control.interconnect`, which linearises numerically and costs tens
-    of ms — too slow for Monte Carlo batches and sliders; the two agree to
-    rounding (see the tests and :func:`closed_loop_interconnect`).
+    Plant inputs (v, fric), outputs (y, ẏ, ÿ, d), no feedthrough to y, ẏ, ÿ;
+    controller inputs :data:`CONTROLLER_INPUTS`, outputs (u, v, d̂, s).  Loop
+    inputs ext = [yd, yd1, yd2, yd3, s0, w, fric, n]; the measured position
+    is y + n.  Outputs :data:`_OUTPUTS`; states: plant's, then controller's.
     """
-    plant, ctrl = _loop_parts(scheme, params, load, derivative, N, measurement)
-    Ap, Bp, Cp, Dp = plant.A, plant.B, plant.C, plant.D      # inputs v, fric; outputs y, ẏ, ÿ, d
-    Ac, Bc, Cc, Dc = ctrl.A, ctrl.B, ctrl.C, ctrl.D          # inputs CONTROLLER_INPUTS; outputs u, v, d̂, s
+    Ap, Bp, Cp, Dp = plant.A, plant.B, plant.C, plant.D
+    Ac, Bc, Cc, Dc = ctrl.A, ctrl.B, ctrl.C, ctrl.D
     n_p, n_c = Ap.shape[0], Ac.shape[0]
-    # controller input = Mx x_p + Me ext, ext = [yd, yd1, yd2, yd3, s0, w, fric, n]
+    # controller input = Mx x_p + Me ext
     Mx = np.zeros((9, n_p))
     Mx[:3] = Cp[:3]
     Me = np.zeros((9, 8))
@@ -209,6 +202,26 @@ def closed_loop_system(scheme: str, params: PaperParams = PAPER, load: str = "pa
                    np.hstack([Cp[3:4], np.zeros((1, n_c))]),
                    np.hstack([Dc[2:] @ Mx, Cc[2:]])])
     D = np.vstack([np.zeros((3, 8)), Dc[:2] @ Me, Dp[3, 1] * E_fric[None, :], Dc[2:] @ Me])
+    return A, B, C, D
+
+
+@lru_cache(maxsize=256)
+def closed_loop_system(scheme: str, params: PaperParams = PAPER, load: str = "paper",
+                       derivative: str = "velocity", N: float = 1000.0, **measurement) -> ct.StateSpace:
+    """Plant + loads + controller as one LTI system.
+
+    Inputs ``yd, yd1, yd2, yd3, s0, w, fric, n``; outputs ``y, ydot, yddot, u,
+    v, d, d_hat, s``; states: the plant's [y, ẏ, ÿ], then the controller's.
+    ``n`` is added to the measured position (noise and quantisation error);
+    ``**measurement`` are the estimator options of :func:`controller_system`.
+
+    The loop is closed by the block formula below rather than by
+    :func:`control.interconnect`, which linearises numerically and costs tens
+    of ms — too slow for Monte Carlo batches and sliders; the two agree to
+    rounding (see the tests and :func:`closed_loop_interconnect`).
+    """
+    plant, ctrl = _loop_parts(scheme, params, load, derivative, N, measurement)
+    A, B, C, D = _close_loop(plant, ctrl)
     return ct.ss(A, B, C, D, inputs=_EX_INPUTS + ["w", "fric", "n"], outputs=_OUTPUTS,
                  states=["plant_" + n for n in plant.state_labels] + [f"{scheme}_{n}" for n in ctrl.state_labels],
                  name=f"{scheme} loop")
@@ -666,17 +679,27 @@ def _without_sigma(sys) -> np.ndarray:
 
 
 @_single_threaded_blas
+def sampled_poles(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
+                  derivative: str = "velocity", N: float = 1000.0, **measurement) -> np.ndarray:
+    """Eigenvalues (z-plane) of the loop sampled at Ts with the switching terms frozen.
+
+    Controller and plant are sampled with a zero-order hold
+    (:func:`control.sample_system`) and closed like :func:`closed_loop_system`;
+    the GSMC's σ, which drives nothing (z = 1 exactly), is left out.
+    """
+    if not (np.isfinite(Ts) and Ts > 0):
+        raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
+    plant, ctrl = _loop_parts(scheme, params, load, derivative, N, measurement)
+    A, _, _, _ = _close_loop(ct.sample_system(plant, Ts, method="zoh"), ct.sample_system(ctrl, Ts, method="zoh"))
+    labels = ["plant_" + n for n in plant.state_labels] + [f"{scheme}_{n}" for n in ctrl.state_labels]
+    keep = [i for i, n in enumerate(labels) if not n.endswith("gsmc_sigma")]
+    return np.linalg.eigvals(A[np.ix_(keep, keep)])
+
+
 def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
                             derivative: str = "velocity", N: float = 1000.0, **measurement) -> float:
-    """Spectral radius of the loop sampled at Ts with the switching terms frozen (ZOH controller).
-
-    The loop is stable for small perturbations iff this is < 1.
-    """
-    ctrl = ct.sample_system(controller_system(scheme, params, derivative, N, **measurement), Ts, method="zoh")
-    plant = ct.sample_system(plant_ss(params, load), Ts, method="zoh")
-    cl = ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=["y"],
-                         check_unused=False)
-    return float(np.max(np.abs(np.linalg.eigvals(_without_sigma(cl)))))
+    """max |z| of :func:`sampled_poles`: the sampled loop is stable for small perturbations iff < 1."""
+    return float(np.max(np.abs(sampled_poles(scheme, Ts, params, load, derivative, N, **measurement))))
 
 
 @_single_threaded_blas

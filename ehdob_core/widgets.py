@@ -39,7 +39,8 @@ and the status says why —
 remain), to show that a failed sufficient condition need not mean instability.
 
 Integration step: the dashboard simulates with ``h = 1e-4`` s by default
-(:data:`DASHBOARD_H`; the simulator's default is 2e-5 s).  The loop is
+(:data:`DASHBOARD_H`, fixed here so that the dashboard stays fast whatever the
+simulator's default :data:`ehdob_core.simulate.DEFAULT_H` becomes).  The loop is
 discretised exactly between switching instants, so e, v, d, d̂ and s hardly
 depend on h; the chattering measures of a relay (total variation of v,
 switching rate) do — with ``switch="sgn"`` the relay switches at the step rate
@@ -47,6 +48,7 @@ switching rate) do — with ``switch="sgn"`` the relay switches at the step rate
 """
 from __future__ import annotations
 
+import contextlib
 import html
 import io
 import math
@@ -60,15 +62,17 @@ import PIL.Image
 from matplotlib.figure import Figure
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.lines import Line2D
+from matplotlib.text import Text
 from matplotlib.ticker import MaxNLocator
 
 from .params import PAPER, PaperParams
-from .simulate import SCHEMES, SimulationDiverged, simulate
+from .simulate import DEFAULT_H, SCHEMES, SimulationDiverged, sampled_spectral_radius, simulate
 from . import dob, gsmc
 
 __all__ = [
     "DASHBOARD_H", "DEFAULT_SETTINGS", "K_PRESETS", "SCHEME_LABELS", "SCHEME_COLORS", "TuningDashboard",
     "decimate_minmax", "run_metrics", "resolve_k", "poles_from_settings", "safety_problems",
+    "single_blas_thread",
 ]
 
 #: Integration step of the dashboard, s (see the module docstring).
@@ -84,9 +88,11 @@ UNSTABLE_K = (-PAPER.k[0], PAPER.k[1], PAPER.k[2])
 #: "lqr" (data = (Q, R) for :func:`ehdob_core.gsmc.lqr_gain`), "place" (data =
 #: poles for :func:`ehdob_core.gsmc.place_gain`), or one of "poles" / "lqr-custom" /
 #: "manual", which read the pole, LQR-weight or k₁…k₃ settings.
+#:
+#: :meta hide-value:
 K_PRESETS: dict[str, tuple[str, str, object]] = OrderedDict([
-    ("paper", ("paper's k = [0.3162, 0.2207, 0.0997] (Sec. 4)", "fixed", PAPER.k)),
-    ("lqr", ("LQR, Q = diag(0.1, 0, 0), R = 1 (reproduces k₁ only)", "lqr", ((0.1, 0.0, 0.0), 1.0))),
+    ("paper", ("paper's k (Sec. 4)", "fixed", PAPER.k)),
+    ("lqr", ("LQR, Q = diag(0.1, 0, 0), R = 1 (gives the paper's k₁ only)", "lqr", ((0.1, 0.0, 0.0), 1.0))),
     ("poles-10", ("poles −10, −20, −30 rad/s", "place", (-10.0, -20.0, -30.0))),
     ("poles-30", ("poles −30, −40, −50 rad/s", "place", (-30.0, -40.0, -50.0))),
     ("poles-50", ("poles −50, −60, −70 rad/s", "place", (-50.0, -60.0, -70.0))),
@@ -218,6 +224,14 @@ def resolve_k(settings: dict, params: PaperParams = PAPER) -> tuple[tuple[float,
     return k, label
 
 
+def _fmt(x, fmt: str = "g") -> str:
+    """``format(float(x), fmt)``, or ``repr(x)`` for a value that is not a number."""
+    try:
+        return format(float(x), fmt)
+    except (TypeError, ValueError):
+        return repr(x)
+
+
 def _fmt_pole(p: complex) -> str:
     if abs(p.imag) < 1e-9:
         return f"{p.real:.4g}"
@@ -256,7 +270,27 @@ def _small_gain(params: PaperParams) -> float:
     return _SG_CACHE[key]
 
 
-def _nice_limits(arrays, nbins: int = 5) -> tuple[float, float]:
+_TPC = None
+
+
+def single_blas_thread():
+    """Context manager: run with one BLAS thread (a no-op without ``threadpoolctl``).
+
+    The simulator works on matrices of order ~10-20 (``expm`` of the loop);
+    multithreaded OpenBLAS only adds synchronisation there, and on a busy
+    2-core machine it made one dashboard update several times slower.
+    """
+    global _TPC
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:
+        return contextlib.nullcontext()
+    if _TPC is None:
+        _TPC = ThreadpoolController()
+    return _TPC.limit(limits=1, user_api="blas")
+
+
+def _nice_limits(arrays, nbins: int = 5, margin: float = 0.02) -> tuple[float, float]:
     """Round y-limits enclosing every array (tick-aligned, as matplotlib's ``round_numbers``)."""
     finite = [a[np.isfinite(a)] for a in arrays if np.size(a)]
     finite = [a for a in finite if a.size]
@@ -269,7 +303,7 @@ def _nice_limits(arrays, nbins: int = 5) -> tuple[float, float]:
         pad = max(abs(lo) * 0.1, 1e-3)
         lo, hi = lo - pad, hi + pad
     else:
-        lo, hi = lo - 0.02 * span, hi + 0.02 * span
+        lo, hi = lo - margin * span, hi + margin * span
     ticks = MaxNLocator(nbins=nbins).tick_values(lo, hi)
     return float(min(ticks[0], lo)), float(max(ticks[-1], hi))
 
@@ -323,7 +357,7 @@ class TuningDashboard:
     """
 
     def __init__(self, params: PaperParams = PAPER, *, max_points: int = 2000, figsize=(9.6, 6.4),
-                 dpi: int = 72, cache_size: int = 64, png_compress_level: int = 3, **settings):
+                 dpi: int = 72, cache_size: int = 64, png_compress_level: int = 1, **settings):
         unknown = sorted(set(settings) - set(DEFAULT_SETTINGS))
         if unknown:
             raise ValueError(f"unknown setting(s) {unknown}; valid: {', '.join(DEFAULT_SETTINGS)}")
@@ -346,7 +380,7 @@ class TuningDashboard:
         fig = Figure(figsize=figsize, dpi=self.dpi)
         FigureCanvasAgg(fig)
         axs = fig.subplots(2, 2, sharex=True)
-        fig.subplots_adjust(left=0.08, right=0.985, top=0.855, bottom=0.13, hspace=0.3, wspace=0.22)
+        fig.subplots_adjust(left=0.08, right=0.985, top=0.89, bottom=0.13, hspace=0.3, wspace=0.22)
         self.fig = fig
         self.axes = dict(e=axs[0, 0], v=axs[0, 1], d=axs[1, 0], s=axs[1, 1])
         titles = dict(e="tracking error e = y_d − y", v="controller output v",
@@ -383,9 +417,8 @@ class TuningDashboard:
         }
         self._legend_handles = {sch: Line2D([], [], color=SCHEME_COLORS[sch], lw=2) for sch in SCHEMES}
         self._legend = None
-        self._title = fig.text(0.5, 0.985, "", ha="center", va="top", fontsize=10)
         self._warn_text = fig.text(0.01, 0.005, "", ha="left", va="bottom", fontsize=8, color="#b00000")
-        self._dyn_texts = [self._title, self._warn_text, *self._empty_text.values()]
+        self._dyn_texts = [self._warn_text, *self._empty_text.values()]
         self._bg = None
         self._bg_key = None
         self.full_redraws = 0
@@ -431,8 +464,11 @@ class TuningDashboard:
         entry = dict(ok=False, problems=[], notes=[], metrics=None, arrays=None,
                      small_gain=_small_gain(p) if "dob" in scheme else None)
         theory = safety_problems(scheme, p)
+        sampled = self._sampling_problem(scheme, p, kw["Ts"])
         if theory and not st["force"]:
             entry["problems"] = theory
+        elif sampled:
+            entry["problems"] = [sampled]
         else:
             try:
                 with warnings.catch_warnings():
@@ -458,6 +494,30 @@ class TuningDashboard:
             while len(self._cache) > self.cache_size:
                 self._cache.popitem(last=False)
         return entry
+
+    _rho_cache: "OrderedDict[tuple, float]" = OrderedDict()
+
+    @classmethod
+    def _sampling_problem(cls, scheme, params, Ts) -> str | None:
+        """Ts too long?  One spectral-radius evaluation (the simulator would also bisect for the bound)."""
+        if Ts is None:
+            return None
+        key = (scheme, params, float(Ts))
+        if key not in cls._rho_cache:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                try:
+                    cls._rho_cache[key] = sampled_spectral_radius(scheme, float(Ts), params)
+                except (ValueError, np.linalg.LinAlgError):
+                    cls._rho_cache[key] = None        # let the simulator say what is wrong
+            if len(cls._rho_cache) > 256:
+                cls._rho_cache.popitem(last=False)
+        rho = cls._rho_cache[key]
+        if rho is None or rho < 1:
+            return None
+        return (f"sampling too slow: with the controller sampled at Ts = {Ts:g} s the loop (switching "
+                f"frozen) has spectral radius {rho:.4g} ≥ 1 (ehdob_core.critical_sample_time gives the "
+                f"longest stable Ts)")
 
     def _decimated(self, res) -> dict:
         out = {}
@@ -486,6 +546,10 @@ class TuningDashboard:
             Only for an unknown setting *name* (a programming error).  Unsafe
             or invalid *values* give ``status="warning"`` and a message.
         """
+        with single_blas_thread():
+            return self._update(settings)
+
+    def _update(self, settings: dict) -> dict:
         t0 = time.perf_counter()
         st = self._settings_with(settings)
         self.settings = st
@@ -505,7 +569,12 @@ class TuningDashboard:
             out["k"], out["k_label"] = k, k_label
             out["sliding_poles"] = np.linalg.eigvals(gsmc.closed_loop_matrix(params))
             for sch in st["schemes"]:
-                entry = entries[sch] = self._run(sch, params, st)
+                try:
+                    entry = self._run(sch, params, st)
+                except (ValueError, TypeError, np.linalg.LinAlgError) as ex:   # e.g. Ts or h not a number
+                    entry = dict(ok=False, problems=[f"invalid settings: {ex}"], notes=[], metrics=None,
+                                 arrays=None, small_gain=None)
+                entries[sch] = entry
                 if entry["problems"]:
                     out["problems"][sch] = list(entry["problems"])
                 if entry["notes"]:
@@ -540,7 +609,11 @@ class TuningDashboard:
         draws the lines and the two status texts on it (blitting).  Text is most
         of the cost of a full matplotlib draw.
         """
-        T = float(st["t_final"]) if np.isfinite(st["t_final"]) and st["t_final"] > 0 else 2.0
+        try:
+            T = float(st["t_final"])
+        except (TypeError, ValueError):
+            T = float("nan")
+        T = T if np.isfinite(T) and T > 0 else DEFAULT_SETTINGS["t_final"]
         shown = [s for s in SCHEMES if s in entries and entries[s]["ok"]]
         data = {key: [] for key in self.axes}
         for sch, L in self.lines.items():
@@ -554,23 +627,29 @@ class TuningDashboard:
         limits = []
         for key, ax in self.axes.items():
             lo, hi = _nice_limits(data[key])
-            ax.set_xlim(0.0, T)
-            ax.set_ylim(lo, hi)
+            plo, phi_ = ax.get_ylim()
+            # hysteresis: keep the current limits while the data fill most of them,
+            # so small slider moves reuse the cached background
+            if self._bg is not None and plo <= lo and hi <= phi_ and (hi - lo) >= 0.6 * (phi_ - plo):
+                lo, hi = plo, phi_
+            elif self._bg is not None and (lo < plo or hi > phi_):
+                lo, hi = _nice_limits(data[key], margin=0.12)     # growing: leave headroom
+            if ax.get_xlim() != (0.0, T):
+                ax.set_xlim(0.0, T)
+            if (lo, hi) != (plo, phi_):
+                ax.set_ylim(lo, hi)
             limits.append((lo, hi))
         need = dict(d=[s for s in shown if "dob" in s], s=[s for s in shown if "gsmc" in s], e=shown, v=shown)
         hint = dict(d="no DOB scheme shown", s="no GSMC scheme shown", e="nothing to show", v="nothing to show")
         for key, txt in self._empty_text.items():
             txt.set_text("" if need[key] else hint[key])
-        tsd = "continuous" if st["Ts"] is None else f"Ts = {st['Ts'] * 1e3:g} ms"
-        sw = st["switch"] if st["switch"] != "sat" else f"sat, φ = {st['phi']:.3g}"
-        self._title.set_text(f"τ = {st['tau']:.4g} s,  q = {st['q']:.3g} V,  switch = {sw},  {tsd},  "
-                             f"h = {st['h']:g} s")
         warn = [f"{SCHEME_LABELS.get(s, s)} not shown: {msgs[0][:110]}" for s, msgs in out["problems"].items()]
         self._warn_text.set_text("\n".join(warn[:3]))
 
         canvas = self.fig.canvas
         bg_key = (tuple(limits), T, tuple(shown))
         dynamic = [ln for L in self.lines.values() for ln in L.values()] + self._dyn_texts
+        drawn = [a for a in dynamic if not isinstance(a, Text) or a.get_text()]
         if self._bg is None or self._bg_key != bg_key:
             if self._legend is not None:
                 self._legend.remove()
@@ -578,8 +657,8 @@ class TuningDashboard:
             if shown:
                 self._legend = self.fig.legend([self._legend_handles[s] for s in shown],
                                                [SCHEME_LABELS[s] for s in shown], loc="upper center",
-                                               bbox_to_anchor=(0.5, 0.955), ncol=len(shown), fontsize=9, borderaxespad=0.2,
-                                               frameon=False)
+                                               bbox_to_anchor=(0.5, 1.0), ncol=len(shown), fontsize=9,
+                                               borderaxespad=0.2, frameon=False)
             for a in dynamic:
                 a.set_visible(False)
             canvas.draw()
@@ -590,7 +669,7 @@ class TuningDashboard:
             self.full_redraws += 1
         else:
             canvas.restore_region(self._bg)
-        for a in dynamic:
+        for a in drawn:
             self.fig.draw_artist(a)
         w, h = canvas.get_width_height()
         img = PIL.Image.frombuffer("RGBA", (w, h), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
@@ -600,8 +679,24 @@ class TuningDashboard:
 
     # ---------------------------------------------------------------- HTML
     @staticmethod
-    def status_html(out: dict) -> str:
+    def settings_text(st: dict) -> str:
+        """One line summarising the settings that shape the plot."""
+        def g(name, fmt="g"):
+            return _fmt(st[name], fmt)
+        tsd = "continuous controller" if st["Ts"] is None else f"Ts = {g('Ts')} s"
+        sw = st["switch"] if st["switch"] != "sat" else f"sat, φ = {g('phi', '.3g')}"
+        return (f"τ = {g('tau', '.4g')} s, q = {g('q', '.3g')} V, switch = {sw}, {tsd}, reference "
+                f"{g('amplitude')} deg at {g('frequency')} Hz, window {g('t_final')} s, h = {g('h')} s")
+
+    @classmethod
+    def status_html(cls, out: dict) -> str:
         """The status line as HTML: a warning box when something is not shown."""
+        text = html.escape(cls.settings_text(out["settings"]))
+        head = f'<div class="ehdob-dash-settings" style="color:#444">{text}</div>'
+        return head + cls._status_box(out)
+
+    @staticmethod
+    def _status_box(out: dict) -> str:
         if out["problems"]:
             items = "".join(f"<li><b>{html.escape(SCHEME_LABELS.get(s, s))}</b>: {html.escape(m)}</li>"
                             for s, msgs in out["problems"].items() for m in msgs)
@@ -620,35 +715,36 @@ class TuningDashboard:
 
     @staticmethod
     def metrics_html(out: dict) -> str:
-        """The metrics table (one row per selected scheme) as HTML."""
+        """The metrics table (one row per selected scheme) and the notes, as HTML."""
         st = out["settings"]
-        head = ("<tr><th>scheme</th><th>RMS e (deg)</th><th>max |e| (deg)</th>"
-                f"<th>RMS e, t &ge; {st['t_final'] / 2:g} s</th><th>TV(v) (V)</th><th>max |v| (V)</th>"
-                "<th>switching rate (1/s)</th><th>max |d̃| (V) vs q</th><th>‖QΔ‖<sub>∞</sub></th><th>notes</th></tr>")
-        rows = []
+        cell = 'style="padding:2px 8px;text-align:right"'
+        head = ("<tr><th style='text-align:left'>scheme</th><th>RMS e (deg)</th><th>max |e| (deg)</th>"
+                f"<th>RMS e, 2nd half (deg)</th><th>TV(v) (V)</th><th>max |v| (V)</th>"
+                "<th>switching rate (1/s)</th><th>max |d̃| (V) vs q</th><th>‖QΔ‖<sub>∞</sub></th></tr>")
+        rows, notes = [], []
         for sch in st["schemes"]:
+            name = html.escape(SCHEME_LABELS.get(sch, sch))
             m = out["metrics"].get(sch)
             sg = out["small_gain"].get(sch)
             sg_txt = "—" if sg is None else f"{sg:.3f}"
-            notes = "; ".join(out["notes"].get(sch, []))
+            notes += [f"<li><b>{name}</b>: {html.escape(n)}</li>" for n in out["notes"].get(sch, [])]
             if m is None:
                 why = "; ".join(out["problems"].get(sch, ["not simulated"]))
-                rows.append(f'<tr style="color:#a33"><td>{html.escape(SCHEME_LABELS.get(sch, sch))}</td>'
-                            f'<td colspan="7">not shown: {html.escape(why[:160])}</td><td>{sg_txt}</td><td></td></tr>')
+                rows.append(f'<tr style="color:#a33"><td>{name}</td><td colspan="7" style="padding:2px 8px">'
+                            f'not shown: {html.escape(why[:140])}</td><td {cell}>{sg_txt}</td></tr>')
                 continue
             dt = "—" if m["max_d_tilde"] is None else f"{m['max_d_tilde']:.3g} vs {st['q']:.3g}"
-            rows.append(
-                f"<tr><td>{html.escape(SCHEME_LABELS.get(sch, sch))}</td><td>{m['rms_e']:.4g}</td>"
-                f"<td>{m['max_e']:.4g}</td><td>{m['rms_e_late']:.4g}</td><td>{m['tv_v']:.4g}</td>"
-                f"<td>{m['max_v']:.4g}</td><td>{m['switching_rate']:.4g}</td><td>{dt}</td><td>{sg_txt}</td>"
-                f"<td style='font-size:85%'>{html.escape(notes)}</td></tr>")
-        ts_note = "" if st["Ts"] is None else f" with the controller sampled at Ts = {st['Ts']:g} s"
+            vals = [f"{m['rms_e']:.4g}", f"{m['max_e']:.4g}", f"{m['rms_e_late']:.4g}", f"{m['tv_v']:.4g}",
+                    f"{m['max_v']:.4g}", f"{m['switching_rate']:.4g}", dt, sg_txt]
+            rows.append(f"<tr><td style='padding:2px 8px'>{name}</td>"
+                        + "".join(f"<td {cell}>{v}</td>" for v in vals) + "</tr>")
+        ts_note = "" if st["Ts"] is None else f" with the controller sampled at Ts = {_fmt(st['Ts'])} s"
+        notes_html = f'<ul style="font-size:85%;margin:4px 0">{"".join(notes)}</ul>' if notes else ""
         return ('<table class="ehdob-dash-metrics" style="border-collapse:collapse;font-size:90%">'
-                f"{head}{''.join(rows)}</table>"
+                f"{head}{''.join(rows)}</table>{notes_html}"
                 f'<div style="font-size:80%;color:#666">chattering measures (TV, switching rate) computed '
-                f'at the integration step h = {st["h"]:g} s'
-                f'{ts_note}'
-                "; with switch = sgn they scale with 1/h.</div>")
+                f'at the integration step h = {_fmt(st["h"])} s{ts_note}; with switch = sgn they scale with 1/h. '
+                "Theorem 1 asks q &gt; |d̃| (condition (2)).</div>")
 
     # ---------------------------------------------------------------- widgets
     @property
@@ -692,7 +788,7 @@ class TuningDashboard:
         w["switch"] = W.ToggleButtons(options=[("sgn", "sgn"), ("sat(s/φ)", "sat"), ("eq (ideal)", "eq")],
                                       value=st["switch"], description="switch", style=style)
         w["phi"] = W.FloatLogSlider(value=st["phi"], base=10, min=-2, max=3, step=0.05,
-                                    description="φ (boundary layer)", readout_format=".3g", **nc)
+                                    description="φ (sat width)", readout_format=".3g", **nc)
         w["amplitude"] = W.FloatSlider(value=st["amplitude"], min=0.0, max=30.0, step=0.5,
                                        description="amplitude (deg)", **nc)
         w["frequency"] = W.FloatSlider(value=st["frequency"], min=0.1, max=5.0, step=0.1,
@@ -705,7 +801,8 @@ class TuningDashboard:
         if ts_val not in [v for _, v in ts_opts]:
             ts_opts.append((f"{ts_val * 1e3:g} ms", ts_val))
         w["Ts"] = W.Dropdown(options=ts_opts, value=ts_val, description="controller Ts", style=style)
-        h_opts = [("1e-4 s (fast)", 1e-4), ("2e-5 s (simulator default)", 2e-5)]
+        h_opts = [(f"{h:g} s" + (" (simulator default)" if h == DEFAULT_H else ""), h)
+                  for h in sorted({DASHBOARD_H, DEFAULT_H, 2e-5}, reverse=True)]
         if float(st["h"]) not in [v for _, v in h_opts]:
             h_opts.append((f"{st['h']:g} s", float(st["h"])))
         w["h"] = W.Dropdown(options=h_opts, value=float(st["h"]), description="step h", style=style)
@@ -727,19 +824,20 @@ class TuningDashboard:
         gsmc_box = W.VBox([w["q"], w["k_preset"], self._pole_box, self._lqr_box, self._manual_box,
                            w["switch"], w["phi"]])
         dob_box = W.VBox([w["tau"], W.HTML("<small>robustness of the inner loop: small-gain test "
-                                           "‖QΔ‖<sub>∞</sub> &lt; 1 with Δ = (G<sub>p</sub> − G<sub>n</sub>)/G<sub>n</sub>"
-                                           "</small>")])
+                                           "‖QΔ‖<sub>∞</sub> &lt; 1 with "
+                                           "Δ = (G<sub>p</sub> − G<sub>n</sub>)/G<sub>n</sub></small>")])
         scen_box = W.VBox([w["amplitude"], w["frequency"], w["t_final"], w["Ts"], w["h"]])
         plant_box = W.VBox([W.HTML("<small>the actual plant of Eq. (1); the nominal model (Eq. (6)) stays "
                                    "the paper's, so these set the model error Δ</small>"),
                             w["K_a"], w["omega_h"], w["xi_h"], w["force"]])
         tabs = W.Tab(children=[gsmc_box, dob_box, scen_box, plant_box])
-        for i, title in enumerate(["GSMC (q, k, switch)", "DOB (τ)", "reference & timing", "model error"]):
+        for i, title in enumerate(["GSMC", "DOB", "reference", "model error"]):
             tabs.set_title(i, title)
         self._status = W.HTML()
         self._metrics = W.HTML()
-        self._image = W.Image(format="png", layout=W.Layout(width="100%", max_width=f"{self.fig.get_figwidth() * self.dpi:.0f}px"))
-        reset = W.Button(description="reset to the paper", icon="undo", layout=W.Layout(width="170px"))
+        px = f"{self.fig.get_figwidth() * self.dpi:.0f}px"
+        self._image = W.Image(format="png", layout=W.Layout(width="100%", max_width=px))
+        reset = W.Button(description="reset to the paper", layout=W.Layout(width="170px"))
         reset.on_click(self._reset)
         top = W.HBox([W.Label("schemes:"), *self._scheme_boxes.values(), reset])
         self._ui = W.VBox([top, tabs, self._status, self._image, self._metrics],
