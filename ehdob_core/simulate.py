@@ -46,7 +46,8 @@ from .reference import SineReference, as_reference
 from .measurement import MEASUREMENTS, DEFAULT_OMEGA_F, DEFAULT_OBSERVER_POLES, differentiator_ss, observer_ss
 
 __all__ = ["SCHEMES", "SimulationDiverged", "SimResult", "simulate", "closed_loop_system",
-           "closed_loop_interconnect", "controller_system", "sampled_poles", "sampled_spectral_radius",
+           "closed_loop_interconnect", "closed_loop_poles", "controller_system", "sampled_poles",
+           "sampled_spectral_radius",
            "critical_sample_time", "DEFAULT_H"]
 
 SCHEMES = ("pid", "pid+dob", "gsmc", "dob+gsmc")
@@ -704,22 +705,37 @@ def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER,
 
 @_single_threaded_blas
 def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper",
-                         lo: float = 1e-7, hi: float = 0.1, rtol: float = 1e-4, **kw) -> float:
-    """Longest Ts at which the sampled loop is stable (bisection on the spectral radius).
+                         lo: float = 1e-7, hi: float = 0.1, rtol: float = 1e-4, n_scan: int = 61, **kw) -> float:
+    """Longest Ts below which the sampled loop is stable (spectral radius < 1).
 
-    Assumes stability is lost once as Ts grows from ``lo`` (checked at ``lo``).
+    Stability need not be lost only once as Ts grows (with some estimators it
+    comes back), so a log-spaced scan of ``n_scan`` points over [lo, hi] finds
+    the first unstable Ts, then a bisection refines the boundary below it to
+    ``rtol``.  Returns ``hi`` if the whole scan is stable.  ``**kw`` go to
+    :func:`sampled_spectral_radius` (derivative, N, measurement options).
     """
-    if sampled_spectral_radius(scheme, lo, params, load, **kw) >= 1:
+    grid = np.geomspace(lo, hi, n_scan)
+    stable = [sampled_spectral_radius(scheme, T, params, load, **kw) < 1 for T in grid]
+    if not stable[0]:
         raise ValueError(f"the {scheme} loop is unstable even at Ts = {lo:g} s")
-    if sampled_spectral_radius(scheme, hi, params, load, **kw) < 1:
+    if all(stable):
         return hi
+    first_bad = stable.index(False)
+    lo, hi = grid[first_bad - 1], grid[first_bad]
     while hi - lo > rtol * lo:
         mid = math.sqrt(lo * hi)
         if sampled_spectral_radius(scheme, mid, params, load, **kw) < 1:
             lo = mid
         else:
             hi = mid
-    return lo
+    return float(lo)
+
+
+@_single_threaded_blas
+def closed_loop_poles(scheme: str, params: PaperParams = PAPER, load: str = "paper",
+                      derivative: str = "velocity", N: float = 1000.0, **measurement) -> np.ndarray:
+    """Eigenvalues of the continuous closed loop with the switching terms frozen (σ left out)."""
+    return np.linalg.eigvals(_without_sigma(closed_loop_system(scheme, params, load, derivative, N, **measurement)))
 
 
 def _as_x0(x0):
@@ -768,7 +784,9 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
         ``omega_f`` rad/s, or a Luenberger observer with ``observer_poles``.
     noise_std : float
         Standard deviation of white noise on the measured position, deg: one
-        draw per integration step (continuous) or per sample (``Ts``).
+        draw per integration step (continuous) or per sample (``Ts``), held
+        over it — so the noise has no power above π/h (or π/Ts), and an
+        estimator with bandwidth near 1/h sees a band-limited noise.
     quantization : float
         Position-encoder resolution, deg (0 = none).
     seed : int

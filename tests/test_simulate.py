@@ -252,3 +252,18 @@ def test_matched_initial_state_tracks_perfectly_in_the_ideal_case():
     for scheme in ("gsmc", "dob+gsmc"):
         r = eh.simulate(scheme, 2.0, load="none", switch="eq", params=p, x0=x0)
         assert r.max_abs() < TOL_DEG, scheme
+
+
+def test_critical_sample_time_finds_the_first_loss_of_stability():
+    # with the default observer the GSMC loop is unstable for some Ts in the ms range and stable
+    # again above: the critical Ts must be the first boundary, not the last
+    obs = dict(measurement="observer", observer_poles=(-300.0, -350.0, -400.0))
+    tc = eh.critical_sample_time("gsmc", **obs)
+    assert eh.sampled_spectral_radius("gsmc", 0.99 * tc, **obs) < 1 <= eh.sampled_spectral_radius("gsmc", 1.01 * tc, **obs)
+    Ts = np.geomspace(1e-6, 0.99 * tc, 40)
+    assert all(eh.sampled_spectral_radius("gsmc", T, **obs) < 1 for T in Ts)
+
+
+def test_closed_loop_poles_drop_sigma():
+    p = eh.closed_loop_poles("dob+gsmc")
+    assert p.size == eh.closed_loop_system("dob+gsmc").nstates - 1 and np.all(p.real < 0)
