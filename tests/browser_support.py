@@ -130,6 +130,10 @@ def make_driver(user_data_dir: Path):
     driver = webdriver.Chrome(service=service, options=opts)
     driver.set_page_load_timeout(60)
     driver.set_script_timeout(60)
+    # let the browser's own start-up traffic finish before any page is judged
+    driver.get("about:blank")
+    time.sleep(1.0)
+    _drain_logs(driver)
     return driver
 
 
@@ -145,6 +149,8 @@ class PageReport:
     mjx_containers: int = 0
     raw_tex: list[str] = field(default_factory=list)           # TeX left as text outside code blocks
     images: list[dict] = field(default_factory=list)           # {src, complete, naturalWidth, naturalHeight}
+    # failures of requests this page never sent (the browser's own background traffic); not asserted
+    unattributed_failures: list[str] = field(default_factory=list)
     widget_views: int = 0           # <script type=application/vnd.jupyter.widget-view+json>
     widgets_rendered: int = 0
 
@@ -231,10 +237,10 @@ def load_page(driver, url: str, base_url: str, settle_timeout: float = 30.0) -> 
             if status >= 400:
                 rep.failed_requests.append(f"HTTP {status} {params['response']['url']}")
         elif method == "Network.loadingFailed":
-            rep.failed_requests.append(
-                f"{params.get('errorText', '?')} {requests.get(params['requestId'], params['requestId'])}"
-                + (" (canceled)" if params.get("canceled") else "")
-            )
+            rid = params["requestId"]
+            text = f"{params.get('errorText', '?')} {requests.get(rid, rid)}" + (" (canceled)" if params.get("canceled") else "")
+            # every request of the page is announced by requestWillBeSent first
+            (rep.failed_requests if rid in requests else rep.unattributed_failures).append(text)
     rep.console_errors = [f"{e.get('source', '')}: {e['message']}" for e in console if e.get("level") == "SEVERE"]
     rep.math_elements, rep.math_unrendered, rep.mjx_containers = info["maths"], info["unrendered"], info["mjx"]
     rep.raw_tex = info["raw"]
@@ -243,20 +249,21 @@ def load_page(driver, url: str, base_url: str, settle_timeout: float = 30.0) -> 
     return rep
 
 
-def save_full_screenshot(driver, path: Path, max_height: int = 20000) -> Path:
-    """Full-page PNG of the current page (DevTools ``Page.captureScreenshot``)."""
-    import base64
+def save_full_screenshot(driver, path: Path, max_height: int = 16000) -> Path:
+    """PNG of the whole page: the window is made as tall as the page, then restored.
 
-    metrics = driver.execute_cdp_cmd("Page.getLayoutMetrics", {})
-    size = metrics.get("cssContentSize") or metrics["contentSize"]
-    width, height = max(1, int(size["width"])), max(1, min(int(size["height"]), max_height))
-    shot = driver.execute_cdp_cmd(
-        "Page.captureScreenshot",
-        {"format": "png", "captureBeyondViewport": True,
-         "clip": {"x": 0, "y": 0, "width": width, "height": height, "scale": 1}},
-    )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(base64.b64decode(shot["data"]))
+    (DevTools' captureBeyondViewport mis-renders the book theme's sticky layout.)
+    """
+    size = driver.get_window_size()
+    height = driver.execute_script(
+        "return Math.max(document.documentElement.scrollHeight, document.body ? document.body.scrollHeight : 0);")
+    try:
+        driver.set_window_size(size["width"], max(size["height"], min(int(height) + 200, max_height)))
+        time.sleep(0.3)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        driver.save_screenshot(str(path))
+    finally:
+        driver.set_window_size(size["width"], size["height"])
     return path
 
 

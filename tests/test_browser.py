@@ -24,6 +24,7 @@ def _artifact_name(docname: str) -> str:
 
 
 # ----------------------------------------------------------------------------- static (no browser)
+FRAMES_TAG = re.compile(r"<[a-zA-Z][^>]*\sdata-ehdob-frames(?:[\s=>/])")  # an element, not prose about it
 REMOTE_ASSET = re.compile(r"<(?:script|link|img|iframe)\b[^>]*\b(?:src|href)=[\"'](?:https?:)?//", re.I)
 
 
@@ -75,7 +76,7 @@ def test_interactive_figures_change_frame(chromium, book_url, book_html_dir, art
     """Every kernel-free interactive figure (``[data-ehdob-frames]``) reacts to its slider."""
     pages = [d for d in PAGES
              if (book_html_dir / f"{d}.html").is_file()
-             and "data-ehdob-frames" in (book_html_dir / f"{d}.html").read_text(encoding="utf8")]
+             and FRAMES_TAG.search((book_html_dir / f"{d}.html").read_text(encoding="utf8"))]
     if not pages:
         pytest.skip("no page with a data-ehdob-frames interactive figure yet (the interactive-tuning chapter adds it)")
     for docname in pages:

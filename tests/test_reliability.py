@@ -1,4 +1,5 @@
 """Reliability (issue #9): property-based input checks, reproducibility, the environment itself."""
+import inspect
 import json
 import math
 import pathlib
@@ -70,8 +71,12 @@ def test_vectors_reject_wrong_lengths(name, value):
         PAPER.replace(**{name: value})
 
 
+_SIM_KEYWORDS = set(inspect.signature(eh.simulate).parameters)
+
+
 @FAST
-@given(st.text(min_size=1, max_size=12).filter(lambda s: s not in SYMBOLS and s.isidentifier()))
+@given(st.text(min_size=1, max_size=12).filter(
+    lambda s: s.isidentifier() and s not in SYMBOLS and s not in _SIM_KEYWORDS))
 def test_unknown_override_names_are_rejected(name):
     with pytest.raises(ValueError, match="unknown parameter name"):
         eh.simulate("pid", 0.1, **{name: 1.0})

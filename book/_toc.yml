@@ -1,0 +1,17 @@
+# Table of contents (Jupyter Book 1.x, sphinx-external-toc format).
+# The chapters live in the repository's notebooks/ folder; book/notebooks is a
+# symlink to ../notebooks (committed as a symlink), so they are listed as
+# notebooks/NAME. With only_build_toc_files, a notebook that is not listed
+# here is not built (notebooks/00-smoke.ipynb, a throwaway, is not).
+format: jb-book
+root: intro
+chapters:
+  - file: notation
+  - file: notebooks/01-plant-and-loads
+  - file: notebooks/02-disturbance-observer
+  - file: notebooks/03-global-sliding-mode
+  - file: notebooks/04-simulation-comparison
+  - file: notebooks/05-interactive-tuning
+  - file: errata
+  - file: bibliography
+  - file: api

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Create (or reuse) the project's virtual environment .venv from the project's
+# files alone:
+#   python3 -m venv .venv   (no system site-packages)
+#   pip install -r requirements.txt
+#   pip install -e .        (ehdob_core, editable)
+#   pip check
+# The venv is (re)created from scratch whenever it is missing, is not a clean
+# venv, or the hash of requirements.txt + pyproject.toml + the Python version
+# differs from the stamp written after the last successful install, so nothing
+# installed by hand can hide a missing requirement for long.
+#
+# Env: PYTHON (default python3), EHDOB_VENV (default <repo>/.venv).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+PYTHON="${PYTHON:-python3}"
+VENV="${EHDOB_VENV:-$ROOT/.venv}"
+STAMP="$VENV/.ehdob-requirements.sha256"
+
+want="$(
+  {
+    cat "$ROOT/requirements.txt" "$ROOT/pyproject.toml"
+    "$PYTHON" -c 'import sys; print(sys.version)'
+  } | sha256sum | cut -d' ' -f1
+)"
+
+fresh=0
+if [[ ! -x "$VENV/bin/python" ]]; then
+  echo "setup_env: no virtualenv at $VENV"; fresh=1
+elif ! grep -qx 'include-system-site-packages = false' "$VENV/pyvenv.cfg" 2>/dev/null; then
+  echo "setup_env: $VENV uses system site-packages"; fresh=1
+elif [[ ! -f "$STAMP" || "$(cat "$STAMP")" != "$want" ]]; then
+  echo "setup_env: requirements.txt / pyproject.toml / Python changed since the last install"; fresh=1
+fi
+
+if (( fresh )); then
+  echo "setup_env: creating a fresh virtualenv at $VENV ($("$PYTHON" --version))"
+  t0=$SECONDS
+  "$PYTHON" -m venv --clear "$VENV"
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r "$ROOT/requirements.txt"
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -e "$ROOT"
+  echo "$want" >"$STAMP"
+  echo "setup_env: installed in $((SECONDS - t0)) s"
+else
+  # cheap: keeps the editable install pointing at this checkout
+  if ! "$VENV/bin/python" -c 'import ehdob_core, pathlib, sys; sys.exit(pathlib.Path(ehdob_core.__file__).resolve().parent.parent != pathlib.Path(sys.argv[1]).resolve())' "$ROOT" 2>/dev/null; then
+    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps -e "$ROOT"
+  fi
+  echo "setup_env: virtualenv $VENV up to date"
+fi
+
+"$VENV/bin/python" -m pip check --disable-pip-version-check

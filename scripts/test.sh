@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Set up and run every test:
+#   1. scripts/build_book.sh  -> .venv + the built book (the browser tests read it);
+#                                 it fails on any cell error or Sphinx warning
+#   2. python -m pytest        -> unit tests (tests/), every notebook under nbval
+#                                 (notebooks/), the book-build tests and the
+#                                 headless-chromium tests of the built pages
+# Extra arguments go to pytest, e.g. `bash scripts/test.sh -k browser -x`.
+# Exits with pytest's status; "no tests collected" (pytest exit 5) is a failure.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="${EHDOB_VENV:-$ROOT/.venv}"
+cd "$ROOT"
+
+bash "$ROOT/scripts/build_book.sh"
+
+export VIRTUAL_ENV="$VENV"
+export PATH="$VENV/bin:$PATH"
+export MPLBACKEND=Agg
+export PYTHONHASHSEED=0
+# guard: the tests must run inside the project's own environment
+"$VENV/bin/python" - "$VENV" <<'PY'
+import pathlib, sys
+venv = pathlib.Path(sys.argv[1]).resolve()
+if pathlib.Path(sys.prefix).resolve() != venv or sys.prefix == sys.base_prefix:
+    sys.exit(f"test.sh: python runs in {sys.prefix}, not in the project's venv {venv}")
+PY
+
+echo "test.sh: python -m pytest $*"
+status=0
+"$VENV/bin/python" -m pytest "$@" || status=$?
+if (( status == 5 )); then
+  echo "test.sh: pytest collected no tests: failing" >&2
+  exit 1
+fi
+exit "$status"
