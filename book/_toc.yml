@@ -12,6 +12,11 @@ chapters:
   - file: notebooks/03-global-sliding-mode
   - file: notebooks/04-simulation-comparison
   - file: notebooks/05-interactive-tuning
+  - file: notebooks/06-going-digital
+  - file: notebooks/07-robustness-monte-carlo
+  - file: notebooks/08-better-gains
+  - file: notebooks/09-chattering-vs-accuracy
+  - file: notebooks/10-measuring-the-state
   - file: errata
   - file: bibliography
   - file: api

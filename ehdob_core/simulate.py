@@ -46,8 +46,8 @@ from .reference import SineReference, as_reference
 from .measurement import MEASUREMENTS, DEFAULT_OMEGA_F, DEFAULT_OBSERVER_POLES, differentiator_ss, observer_ss
 
 __all__ = ["SCHEMES", "SimulationDiverged", "SimResult", "simulate", "closed_loop_system",
-           "closed_loop_interconnect", "closed_loop_poles", "controller_system", "sampled_poles",
-           "sampled_spectral_radius",
+           "closed_loop_interconnect", "closed_loop_poles", "controller_system", "sampled_controller",
+           "sampled_poles", "sampled_spectral_radius", "DISCRETISATIONS",
            "critical_sample_time", "DEFAULT_H"]
 
 SCHEMES = ("pid", "pid+dob", "gsmc", "dob+gsmc")
@@ -415,8 +415,8 @@ def _run_continuous(Phi, gw, gf, gn, G0, G1, Jf, Phi_in, gf_in, gn_in, G0_in, G1
     n = z0.shape[0]
     nx = EX.shape[1]
     ny = Cout.shape[0]
-    Y = np.empty((n_steps + 1, ny))
-    W = np.empty(n_steps + 1)
+    Y = np.full((n_steps + 1, ny), np.nan)      # NaN after a divergence
+    W = np.full(n_steps + 1, np.nan)
     csgw = 0.0
     for i in range(n):
         csgw += cs[i] * gw[i]
@@ -506,10 +506,10 @@ def _run_sampled(Phi_p, gv, gf, Jf, Phi_c, Gc, Cc, Dc, cs, ds, R, NOISE, qstep, 
     npl = xp0.shape[0]
     ncs = xc0.shape[0]
     nin = Gc.shape[1]
-    XP = np.empty((n_samples * M + 1, npl))
-    OUT = np.empty((n_samples, Cc.shape[0]))
-    W = np.empty(n_samples)
-    F = np.empty(n_samples * M + 1)
+    XP = np.full((n_samples * M + 1, npl), np.nan)   # NaN after a divergence
+    OUT = np.full((n_samples, Cc.shape[0]), np.nan)
+    W = np.full(n_samples, np.nan)
+    F = np.zeros(n_samples * M + 1)
     xp = xp0.copy()
     xc = xc0.copy()
     inp = np.zeros(nin)
@@ -679,28 +679,79 @@ def _without_sigma(sys) -> np.ndarray:
     return sys.A[np.ix_(keep, keep)]
 
 
-@_single_threaded_blas
-def sampled_poles(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
-                  derivative: str = "velocity", N: float = 1000.0, **measurement) -> np.ndarray:
-    """Eigenvalues (z-plane) of the loop sampled at Ts with the switching terms frozen.
+#: Controller discretisations for a digital controller (those of
+#: :func:`control.sample_system` that give a causal controller); "tustin" is
+#: the trapezoid rule, "euler" forward Euler.
+DISCRETISATIONS = ("zoh", "foh", "tustin", "bilinear", "euler", "backward_diff")
+_SIGMA = "gsmc_sigma"
 
-    Controller and plant are sampled with a zero-order hold
-    (:func:`control.sample_system`) and closed like :func:`closed_loop_system`;
-    the GSMC's σ, which drives nothing (z = 1 exactly), is left out.
+
+def _check_discretisation(name, method):
+    if method not in DISCRETISATIONS:
+        raise ValueError(f"{name} must be one of {DISCRETISATIONS}, got {method!r}")
+
+
+def sampled_controller(scheme: str, Ts: float, params: PaperParams = PAPER, derivative: str = "velocity",
+                       N: float = 1000.0, discretisation: str = "zoh", sigma_discretisation: str | None = None,
+                       **measurement) -> ct.StateSpace:
+    """The controller of ``scheme`` sampled at ``Ts`` by :func:`control.sample_system`.
+
+    ``sigma_discretisation`` discretises the GSMC's switching-function
+    integral σ = c(A_n − b_n k)∫x_e (Eq. (9)) by its own rule (default: the
+    controller's).  σ never feeds back into the other states (its row and
+    column of A are zero), so the controller is the parallel connection of σ
+    and the rest and each part can be sampled on its own; for σ the ZOH is
+    forward Euler, σ⁺ = σ + Ts·g·x_e, and "tustin" the trapezoid.
     """
     if not (np.isfinite(Ts) and Ts > 0):
         raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
-    plant, ctrl = _loop_parts(scheme, params, load, derivative, N, measurement)
-    A, _, _, _ = _close_loop(ct.sample_system(plant, Ts, method="zoh"), ct.sample_system(ctrl, Ts, method="zoh"))
+    sigma_discretisation = discretisation if sigma_discretisation is None else sigma_discretisation
+    _check_discretisation("discretisation", discretisation)
+    _check_discretisation("sigma_discretisation", sigma_discretisation)
+    ctrl = controller_system(scheme, params, derivative, N, **measurement)
+    labels = list(ctrl.state_labels)
+    if _SIGMA not in labels or sigma_discretisation == discretisation:
+        return ct.sample_system(ctrl, Ts, method=discretisation)
+    A, B, C, D = ctrl.A, ctrl.B, ctrl.C, ctrl.D
+    i = labels.index(_SIGMA)
+    rest = [j for j in range(len(labels)) if j != i]
+    sig = ct.sample_system(ct.ss(A[[i]][:, [i]], B[[i]], C[:, [i]], np.zeros_like(D)), Ts, method=sigma_discretisation)
+    oth = ct.sample_system(ct.ss(A[np.ix_(rest, rest)], B[rest], C[:, rest], D), Ts, method=discretisation)
+    n = len(labels)
+    Ad, Bd, Cd = np.zeros((n, n)), np.zeros_like(B), np.zeros_like(C)
+    Ad[np.ix_(rest, rest)], Bd[rest], Cd[:, rest] = oth.A, oth.B, oth.C
+    Ad[i, i], Bd[i], Cd[:, i] = sig.A[0, 0], sig.B[0], sig.C[:, 0]
+    return ct.ss(Ad, Bd, Cd, oth.D + sig.D, Ts, inputs=CONTROLLER_INPUTS, outputs=ctrl.output_labels,
+                 states=labels, name=f"{scheme} sampled")
+
+
+@_single_threaded_blas
+def sampled_poles(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
+                  derivative: str = "velocity", N: float = 1000.0, discretisation: str = "zoh",
+                  sigma_discretisation: str | None = None, **measurement) -> np.ndarray:
+    """Eigenvalues (z-plane) of the loop sampled at Ts with the switching terms frozen.
+
+    The plant is sampled with a zero-order hold, the controller by
+    :func:`sampled_controller`, and the two are closed like
+    :func:`closed_loop_system`; the GSMC's σ, which drives nothing (z = 1
+    exactly), is left out.
+    """
+    plant = plant_ss(params, load)
+    ctrl = sampled_controller(scheme, Ts, params, derivative, N, discretisation, sigma_discretisation, **measurement)
+    A, _, _, _ = _close_loop(ct.sample_system(plant, Ts, method="zoh"), ctrl)
     labels = ["plant_" + n for n in plant.state_labels] + [f"{scheme}_{n}" for n in ctrl.state_labels]
     keep = [i for i, n in enumerate(labels) if not n.endswith("gsmc_sigma")]
     return np.linalg.eigvals(A[np.ix_(keep, keep)])
 
 
 def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
-                            derivative: str = "velocity", N: float = 1000.0, **measurement) -> float:
-    """max |z| of :func:`sampled_poles`: the sampled loop is stable for small perturbations iff < 1."""
-    return float(np.max(np.abs(sampled_poles(scheme, Ts, params, load, derivative, N, **measurement))))
+                            derivative: str = "velocity", N: float = 1000.0, **options) -> float:
+    """max |z| of :func:`sampled_poles`: the sampled loop is stable for small perturbations iff < 1.
+
+    ``**options``: ``discretisation``, ``sigma_discretisation`` and the
+    measurement options of :func:`controller_system`.
+    """
+    return float(np.max(np.abs(sampled_poles(scheme, Ts, params, load, derivative, N, **options))))
 
 
 @_single_threaded_blas
@@ -751,6 +802,8 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
              N: float = 1000.0, h: float | None = None, measurement: str = "exact",
              omega_f: float = DEFAULT_OMEGA_F, observer_poles=DEFAULT_OBSERVER_POLES,
              noise_std: float = 0.0, quantization: float = 0.0, seed: int = 0,
+             discretisation: str = "zoh", sigma_discretisation: str | None = None,
+             check_stability: bool = True, allow_divergence: bool = False,
              params: PaperParams = PAPER, **overrides) -> SimResult:
     """Simulate one control scheme on the paper's scenario (or a variant).
 
@@ -791,6 +844,18 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
         Position-encoder resolution, deg (0 = none).
     seed : int
         Seed of the noise generator (runs are reproducible).
+    discretisation, sigma_discretisation : str
+        With ``Ts``: how the controller (and, separately, the switching
+        function's integral σ) is discretised, one of :data:`DISCRETISATIONS`
+        (see :func:`sampled_controller`); default the zero-order hold.
+    check_stability : bool
+        Refuse (ValueError) a loop that is unstable with the switching terms
+        frozen (continuous eigenvalues, or the sampled spectral radius with
+        ``Ts``).  ``False`` runs it anyway — to watch it blow up.
+    allow_divergence : bool
+        When |y| exceeds the blow-up limit: False raises
+        :class:`SimulationDiverged`; True returns the run cut there (NaN
+        afterwards) with ``options["diverged_at"]`` the time, s.
     params : PaperParams
         Base parameters; ``**overrides`` replace any of them by the paper's
         symbol (``tau``, ``q``, ``k``, ``K_a``, ``x0``, ...).
@@ -852,13 +917,18 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
             mopts["observer_poles"] = tuple(complex(p_) if np.iscomplex(p_) else float(np.real(p_))
                                             for p_ in np.atleast_1d(observer_poles))
     opts = dict(switch=switch, phi=phi, load=load, derivative=derivative, N=N, noise_std=noise_std,
-                quantization=quantization, seed=seed, measurement=measurement)
+                quantization=quantization, seed=seed, measurement=measurement, diverged_at=None)
     opts.update(mopts)
+    if Ts is not None:
+        _check_discretisation("discretisation", discretisation)
+        _check_discretisation("sigma_discretisation", discretisation if sigma_discretisation is None
+                              else sigma_discretisation)
+        opts.update(discretisation=discretisation, sigma_discretisation=sigma_discretisation)
 
     if Ts is None:
         mdl = _continuous_model(scheme, params, load, derivative, N, h, phi_v if mode == 1 else None, **mopts)
         sys, eig = mdl["sys"], mdl["eig"]
-        if np.max(eig.real) >= 0:
+        if check_stability and np.max(eig.real) >= 0:
             raise ValueError(f"the {scheme} closed loop (switching terms frozen) is unstable, eigenvalue "
                              f"{eig[np.argmax(eig.real)]:.4g}; likely cause: {_loop_cause(scheme, params, mopts)}")
         n_steps = int(round(t_final / h))
@@ -878,8 +948,10 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
             np.ascontiguousarray(Dout[:, :5]), Dout[:, 5].copy(), Dout[:, 6].copy(), Dout[:, 7].copy(),
             z0, mode, phi_v, limit, h)
         if status >= 0:
-            raise SimulationDiverged(f"{scheme}: |y| exceeded {limit:g} deg at t = {status * h:.4g} s; "
-                                     f"likely cause: {_loop_cause(scheme, params, mopts)}")
+            if not allow_divergence:
+                raise SimulationDiverged(f"{scheme}: |y| exceeded {limit:g} deg at t = {status * h:.4g} s; "
+                                         f"likely cause: {_loop_cause(scheme, params, mopts)}")
+            opts["diverged_at"] = status * h
         y, ydot, yddot, u, v, d, d_hat, s = Y.T
         method = (f"exact LTI discretisation (expm) on h = {h:g} s: reference first-order hold, switch value "
                   f"held per step ({switch}), friction reversals located inside the step")
@@ -891,17 +963,17 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
             raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
         if Ts > t_final:
             raise ValueError(f"Ts = {Ts:g} s must not exceed t_final = {t_final:g} s")
-        rho = sampled_spectral_radius(scheme, Ts, params, load, derivative, N, **mopts)
-        if rho >= 1:
-            tc = critical_sample_time(scheme, params, load, derivative=derivative, N=N, **mopts)
+        dopts = dict(discretisation=discretisation, sigma_discretisation=sigma_discretisation, **mopts)
+        rho = sampled_spectral_radius(scheme, Ts, params, load, derivative, N, **dopts)
+        if check_stability and rho >= 1:
+            tc = critical_sample_time(scheme, params, load, derivative=derivative, N=N, **dopts)
             raise ValueError(f"Ts = {Ts:g} s is too long for the {scheme} loop: sampled closed loop "
                              f"(switching frozen) has spectral radius {rho:.4g} ≥ 1; it is stable for "
-                             f"Ts < {tc:.4g} s with these gains")
+                             f"Ts < {tc:.4g} s with these gains (check_stability=False runs it anyway)")
         M = max(1, int(math.ceil(Ts / h - 1e-9)))
         hh = Ts / M
         n_samples = int(round(t_final / Ts))
-        ctrl = controller_system(scheme, params, derivative, N, **mopts)
-        cd = ct.sample_system(ctrl, Ts, method="zoh")
+        cd = sampled_controller(scheme, Ts, params, derivative, N, **dopts)
         pl = plant_ss(params, load)
         Phi_p, Gp, _, _ = _disc(pl.A, pl.B, np.zeros((3, 0)), hh)
         Jf = _fraction_table(pl.A, pl.B[:, 1], hh)
@@ -914,16 +986,20 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
             Phi_p, Gp[:, 0].copy(), Gp[:, 1].copy(), Jf, cd.A, cd.B, cd.C, cd.D,
             cd.C[3].copy(), cd.D[3].copy(), R, noise, float(quantization), s0, x0.copy(), z0[3:].copy(), M, mode, phi_v, limit, hh)
         if status >= 0:
-            raise SimulationDiverged(f"{scheme} at Ts = {Ts:g} s: |y| exceeded {limit:g} deg at "
-                                     f"t = {status * hh:.4g} s; likely cause: sample time too long or "
-                                     f"{_loop_cause(scheme, params, mopts)}")
+            if not allow_divergence:
+                raise SimulationDiverged(f"{scheme} at Ts = {Ts:g} s: |y| exceeded {limit:g} deg at "
+                                         f"t = {status * hh:.4g} s; likely cause: sample time too long or "
+                                         f"{_loop_cause(scheme, params, mopts)}")
+            opts["diverged_at"] = status * hh
         t = np.arange(n_samples * M + 1) * hh
         idx = np.minimum(np.arange(t.size) // M, n_samples - 1)
         y, ydot, yddot = XP.T
         u, v, d_hat, s = OUT[idx].T
         W = W[idx]
         d = pl.C[3] @ XP.T + pl.D[3, 1] * F
-        method = f"digital controller (ZOH at Ts = {Ts:g} s), plant exact on h = {hh:g} s"
+        sd = sigma_discretisation if sigma_discretisation not in (None, discretisation) else None
+        method = (f"digital controller ({discretisation}" + (f", σ {sd}" if sd else "")
+                  + f" at Ts = {Ts:g} s), plant exact on h = {hh:g} s")
         Tsr = float(Ts)
         R = ref(t)
         h = hh

@@ -102,7 +102,7 @@ def test_result_records_method_and_step():
     r = eh.simulate("pid")
     assert r.h == DEFAULT_H and "expm" in r.method and r.Ts is None
     rd = eh.simulate("pid+dob", Ts=1e-3)
-    assert rd.Ts == 1e-3 and "ZOH" in rd.method and rd.h <= DEFAULT_H
+    assert rd.Ts == 1e-3 and "digital controller (zoh" in rd.method and rd.h <= DEFAULT_H
 
 
 def test_signals_consistent():

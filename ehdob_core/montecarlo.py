@@ -1,0 +1,255 @@
+"""Monte Carlo over plant uncertainty (chapter 07).
+
+:func:`draw_plants` perturbs the *actual* plant and load of the paper's
+scenario — the controllers (nominal model, τ, gains) stay as designed — by
+independent uniform relative errors, seeded with :func:`numpy.random.default_rng`
+so that every draw is reproducible.  :func:`run_monte_carlo` simulates each
+scheme on each drawn plant with :func:`ehdob_core.simulate` and returns arrays
+of the metrics, the outcome of every run (ok, refused as unstable, diverged)
+and the DOB's small-gain number ‖QΔ‖∞ of every plant.
+
+Each drawn plant needs its own discretised loop (a new ``expm``), so a run
+costs a few tens of ms, not the few ms of a cached one; the sweep is run
+with one BLAS thread (faster for these small matrices on a busy machine).
+"""
+from __future__ import annotations
+
+import contextlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .params import PAPER, PaperParams
+from .dob import q_filter, small_gain_margin
+from .plant import actual_plant_tf, nominal_plant_tf
+from .simulate import SCHEMES, SimulationDiverged, simulate
+
+__all__ = ["UNCERTAIN", "DEFAULT_SPREAD", "OK", "UNSTABLE", "DIVERGED", "STATUS_NAMES", "draw_factors",
+           "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult", "run_monte_carlo"]
+
+#: The plant and load parameters that are uncertain (the controllers keep the nominal model).
+UNCERTAIN = ("K_a", "omega_h", "xi_h", "M_f0", "J", "K_d", "K_p")
+
+#: Issue #8: K_a, ω_h, ξ_h within ±20 %, friction M_f0 within ±50 % (relative half-widths).
+DEFAULT_SPREAD = {"K_a": 0.2, "omega_h": 0.2, "xi_h": 0.2, "M_f0": 0.5}
+
+#: Run outcomes in :attr:`MonteCarloResult.status`.
+OK, UNSTABLE, DIVERGED = 0, 1, 2
+STATUS_NAMES = {OK: "ok", UNSTABLE: "refused: loop unstable", DIVERGED: "diverged"}
+
+
+def _check_spread(spread):
+    spread = dict(DEFAULT_SPREAD if spread is None else spread)
+    for name, w in spread.items():
+        if name not in UNCERTAIN:
+            raise ValueError(f"spread names must be among {UNCERTAIN}, got {name!r}")
+        if isinstance(w, bool) or not np.isscalar(w) or not np.isfinite(w) or not 0 <= w < 1:
+            raise ValueError(f"spread[{name!r}] must be a relative half-width 0 ≤ w < 1, got {w!r}")
+    return spread
+
+
+def draw_factors(n: int, seed: int = 0, spread: dict | None = None) -> dict[str, np.ndarray]:
+    """Relative factors ``1 + w·U(−1, 1)`` per uncertain parameter, shape (n,) each.
+
+    The parameters are drawn in the order of ``spread`` from one
+    ``numpy.random.default_rng(seed)``: the same ``(n, seed, spread)`` always
+    gives the same factors, and the first m draws of a longer sweep are the
+    draws of the shorter one.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n (number of draws) must be an integer ≥ 1, got {n!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be an integer, got {seed!r}")
+    spread = _check_spread(spread)
+    rng = np.random.default_rng(seed)
+    u = rng.uniform(-1.0, 1.0, size=(n, len(spread)))      # row = one plant
+    return {name: 1.0 + w * u[:, j] for j, (name, w) in enumerate(spread.items())}
+
+
+def draw_plants(n: int, seed: int = 0, spread: dict | None = None,
+                base: PaperParams = PAPER) -> list[PaperParams]:
+    """``n`` perturbed copies of ``base``: each uncertain field times its factor from :func:`draw_factors`.
+
+    Parameters
+    ----------
+    n : int
+        Number of plants.
+    seed : int
+        Seed of :func:`numpy.random.default_rng` (reproducible).
+    spread : dict, optional
+        Relative half-width per parameter of :data:`UNCERTAIN` (uniform
+        distribution); default :data:`DEFAULT_SPREAD`.
+    base : PaperParams
+        Nominal design; only the fields in ``spread`` change.
+    """
+    f = draw_factors(n, seed, spread)
+    return [base.replace(**{name: float(getattr(base, name) * f[name][i]) for name in f}) for i in range(n)]
+
+
+def plant_factors(plants, base: PaperParams = PAPER) -> dict[str, np.ndarray]:
+    """value/base of every uncertain parameter over a list of plants (those that vary)."""
+    out = {}
+    for name in UNCERTAIN:
+        b = getattr(base, name)
+        vals = np.array([getattr(p, name) for p in plants], float)
+        if b != 0 and np.any(vals != b):
+            out[name] = vals / b
+    return out
+
+
+def outer_small_gain(params: PaperParams, scheme: str, n_freq: int = 4000) -> float:
+    """‖QΔ/(1 + C G_p)‖∞: the DOB's small-gain number with the outer controller C in the loop.
+
+    With the outer feedback u = −C(s) y (+ reference terms) — C = k_p + k_i/s +
+    k_d s for the PID, C = k₁ + k₂s + k₃s² for the GSMC (u = k x_e with
+    x = [y, ẏ, ÿ]) — and v = u − d̂, d̂ = Q(G_n⁻¹ y − v), the loop's
+    characteristic function is 1 + C G_p + QΔ, Δ = G_p/G_n − 1.  If the loop
+    without the DOB (1 + C G_p) is stable and this number is < 1, the loop
+    with the DOB is stable too (the argument principle: QΔ cannot move a zero
+    of 1 + C G_p across the imaginary axis).  :func:`ehdob_core.dob.small_gain_margin`
+    is the same number with C = 0, the DOB's inner loop alone.  The Coulomb
+    friction (an input) and the tiny linear loads are left out.
+    """
+    if scheme not in ("pid+dob", "dob+gsmc"):
+        raise ValueError(f"outer_small_gain needs a scheme with a DOB ('pid+dob' or 'dob+gsmc'), got {scheme!r}")
+    w = np.logspace(-2, 6, n_freq)
+    jw = 1j * w
+    Q, Gp, Gn = (np.squeeze(G(jw)) for G in (q_filter(params.tau), actual_plant_tf(params), nominal_plant_tf(params)))
+    if scheme == "pid+dob":
+        C = params.k_p + params.k_i / jw + params.k_d * jw
+    else:
+        k1, k2, k3 = params.k
+        C = k1 + k2 * jw + k3 * jw**2
+    return float(np.max(np.abs(Q * (Gp - Gn) / Gn / (1.0 + C * Gp))))
+
+
+def _single_blas_thread():
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:          # optional: only a speed-up
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
+@dataclass
+class MonteCarloResult:
+    """Outcome of :func:`run_monte_carlo`; rows are schemes, columns plants.
+
+    Metrics are NaN where the run did not complete (``status != OK``).
+    """
+
+    schemes: tuple
+    plants: list
+    window: tuple
+    rms: np.ndarray            #: RMS tracking error over ``window``, deg
+    max_abs: np.ndarray        #: max |e| over ``window``, deg
+    max_v: np.ndarray          #: max |v| over ``window``, V
+    status: np.ndarray         #: OK, UNSTABLE (simulate refused it) or DIVERGED
+    small_gain: np.ndarray     #: ‖QΔ‖∞ per plant (< 1: the DOB small-gain test passes)
+    small_gain_outer: np.ndarray   #: :func:`outer_small_gain` per scheme and plant (NaN without a DOB)
+    messages: dict = field(default_factory=dict)   #: (scheme, draw) → error message
+
+    def index(self, scheme: str) -> int:
+        """Row of a scheme."""
+        if scheme not in self.schemes:
+            raise ValueError(f"scheme {scheme!r} is not in this result {self.schemes}")
+        return self.schemes.index(scheme)
+
+    def failed(self, scheme: str, blowup_rms: float | None = None) -> np.ndarray:
+        """Boolean per plant: refused, diverged, or (if given) RMS error above ``blowup_rms``."""
+        i = self.index(scheme)
+        bad = self.status[i] != OK
+        if blowup_rms is not None:
+            bad = bad | (np.nan_to_num(self.rms[i], nan=np.inf) > blowup_rms)
+        return bad
+
+    def summary(self) -> list[dict]:
+        """Per scheme: completed runs, failures by kind, median / 5 % / 95 % / max of the RMS error."""
+        rows = []
+        for i, s in enumerate(self.schemes):
+            ok = self.status[i] == OK
+            r = self.rms[i][ok]
+            q = np.percentile(r, [5, 50, 95]) if r.size else [np.nan] * 3
+            rows.append(dict(scheme=s, n=len(self.plants), ok=int(ok.sum()),
+                             unstable=int(np.sum(self.status[i] == UNSTABLE)),
+                             diverged=int(np.sum(self.status[i] == DIVERGED)),
+                             rms_p5=float(q[0]), rms_median=float(q[1]), rms_p95=float(q[2]),
+                             rms_max=float(r.max()) if r.size else np.nan,
+                             max_abs_median=float(np.median(self.max_abs[i][ok])) if r.size else np.nan))
+        return rows
+
+
+def run_monte_carlo(schemes, plants, *, t_final: float = 2.0, window: tuple = (0.0, 2.0),
+                    progress: bool = True, desc: str = "Monte Carlo", **sim_kw) -> MonteCarloResult:
+    """Simulate every scheme on every plant (:func:`ehdob_core.simulate`).
+
+    Parameters
+    ----------
+    schemes : str or sequence of str
+        Schemes of :data:`ehdob_core.SCHEMES`.
+    plants : sequence of PaperParams
+        E.g. from :func:`draw_plants`.
+    t_final : float
+        Simulated time, s.
+    window : (t0, t1)
+        Interval of the metrics, s.
+    progress : bool
+        Show a :mod:`tqdm.auto` progress bar (a widget in Jupyter, text in a terminal).
+    **sim_kw
+        Passed to :func:`ehdob_core.simulate` (``switch``, ``phi``, ``Ts``, ...).
+
+    Returns
+    -------
+    MonteCarloResult
+
+    Notes
+    -----
+    A ``ValueError`` from a drawn plant (the loop is unstable before
+    simulating) and :class:`ehdob_core.SimulationDiverged` are recorded per
+    run (``status``, ``messages``), never hidden; any error on the *first*
+    plant's settings that is not about stability (a bad option) is raised:
+    every scheme is first run once on ``plants[0]``'s nominal design.
+    """
+    schemes = (schemes,) if isinstance(schemes, str) else tuple(schemes)
+    for s in schemes:
+        if s not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {s!r}")
+    plants = list(plants)
+    if not plants or not all(isinstance(p, PaperParams) for p in plants):
+        raise ValueError("plants must be a non-empty sequence of PaperParams (see draw_plants)")
+    t0, t1 = window
+    if not (0 <= t0 < t1 <= t_final):
+        raise ValueError(f"window must satisfy 0 ≤ t0 < t1 ≤ t_final = {t_final:g}, got {window!r}")
+    ns, n = len(schemes), len(plants)
+    rms, emax, vmax = (np.full((ns, n), np.nan) for _ in range(3))
+    status = np.zeros((ns, n), dtype=int)
+    messages = {}
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:                                        # pragma: no cover - tqdm is required
+        tqdm = None
+    with _single_blas_thread():
+        nominal = plants[0].replace(**{k: getattr(PAPER, k) for k in UNCERTAIN})
+        for s in schemes:          # bad options fail here, loudly, not as n "unstable" runs
+            simulate(s, t_final, params=nominal, **sim_kw)
+        sg = np.array([small_gain_margin(p) for p in plants])
+        sgo = np.array([[outer_small_gain(p, s) if "dob" in s else np.nan for p in plants] for s in schemes])
+        bar = tqdm(total=ns * n, desc=desc, disable=not progress) if tqdm else None
+        for i, s in enumerate(schemes):
+            for j, p in enumerate(plants):
+                try:
+                    r = simulate(s, t_final, params=p, **sim_kw)
+                except SimulationDiverged as exc:
+                    status[i, j], messages[(s, j)] = DIVERGED, str(exc)
+                except ValueError as exc:
+                    status[i, j], messages[(s, j)] = UNSTABLE, str(exc)
+                else:
+                    rms[i, j], emax[i, j] = r.rms(t0, t1), r.max_abs(t0, t1)
+                    vmax[i, j] = r.max_abs(t0, t1, signal="v")
+                if bar is not None:
+                    bar.update(1)
+        if bar is not None:
+            bar.close()
+    return MonteCarloResult(schemes=schemes, plants=plants, window=(t0, t1), rms=rms, max_abs=emax,
+                            max_v=vmax, status=status, small_gain=sg, small_gain_outer=sgo,
+                            messages=messages)
