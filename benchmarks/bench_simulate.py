@@ -78,6 +78,11 @@ def main():
         eh.simulate(s, 2.0)
     print(f"first call (numba load/compile + model build): {time.perf_counter() - t0:.2f} s")
 
+    acc = {s: float(np.max(np.abs(eh.simulate(s, 2.0).y - eh.simulate(s, 2.0, h=sim.DEFAULT_H / 8).y[::8])))
+           for s in eh.SCHEMES}
+    print(f"accuracy at h = {sim.DEFAULT_H:g} s (max |Δy| against h/8): "
+          + ", ".join(f"{s} {v:.1e} deg" for s, v in acc.items()))
+
     four = lambda: [eh.simulate(s, 2.0) for s in eh.SCHEMES]
     med, worst = timed(four, args.repeat)
     print(f"paper scenario, 4 schemes, 2 s, warm:               median {med * 1e3:7.1f} ms   max {worst * 1e3:7.1f} ms")

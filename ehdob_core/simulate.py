@@ -4,20 +4,27 @@ Method
 ------
 Between switching instants the whole closed loop — plant (Eq. (1)) with the
 linear load torques (Eq. (2)), DOB (Eqs. (3)-(7)), GSMC (Eqs. (9)-(10)) or
-PID — is linear time-invariant, driven by the reference, by the switch value
-``w`` (sgn(s), sat(s/φ) or the equivalent control) and by the Coulomb sign
-``sgn(ẏ)``.  The loop is assembled once with :func:`control.interconnect` and
-discretised *exactly* on a fixed step ``h`` with the matrix exponential: the
-reference enters with a first-order hold (its error is O(h²) and tiny) and the
-two discontinuous factors are held over each step (evaluated at its start).
-A small compiled loop (numba) then only does the 8-10-state matrix-vector
-recursion and the two sign decisions, which is why a 2-s run takes a
-millisecond.  The step is chosen by a convergence study (tests); the method
-and the step are recorded in :attr:`SimResult.method` and :attr:`SimResult.h`.
+PID, and an optional state estimator (:mod:`ehdob_core.measurement`) — is
+linear time-invariant, driven by the reference, by the switch value ``w``
+(sgn(s), sat(s/φ) or the equivalent control), by the Coulomb sign sgn(ẏ) and
+by the position-measurement error ``n``.  The controller is assembled with
+:func:`control.interconnect`, the loop is closed by a block formula checked
+against it (:func:`closed_loop_system`), and the loop is discretised
+*exactly* on a fixed step ``h`` with the matrix exponential: the reference
+enters with a first-order hold (error O(h²)), ``w`` and ``n`` are held over
+each step, and a friction reversal inside a step is located (cubic Hermite
+root of ẏ) and the Coulomb term switched there.  Inside a boundary layer the
+loop w = s/φ is linear and has its own exact matrices.  A small compiled loop
+(numba) does the 8-12-state recursion and the sign decisions, so a 2-s run
+takes a few milliseconds.  The default step (:data:`DEFAULT_H`) comes from a
+convergence study and a cross-check against ``scipy.integrate.solve_ivp``
+(tests); the method and step are recorded in :attr:`SimResult.method` and
+:attr:`SimResult.h`.
 
-Digital controllers (``Ts=...``) are discretised with a zero-order hold at
-``Ts`` (:func:`control.sample_system`); their output is held between samples
-while the plant is propagated exactly on ``h = Ts/M``.
+Digital controllers (``Ts=...``) are discretised at ``Ts`` by
+:func:`control.sample_system` (zero-order hold by default, see
+:func:`sampled_controller`); their output is held between samples while the
+plant is propagated exactly on ``h = Ts/M``.
 
 ``switch="eq"`` realises ideal sliding: on each step the switch value is the
 one that puts s back on zero at the end of the step (clipped to [−1, 1]), i.e.
