@@ -2,6 +2,7 @@
 import inspect
 import json
 import math
+import re
 import pathlib
 import subprocess
 import sys
@@ -160,3 +161,36 @@ def test_runs_inside_a_clean_virtualenv_and_pip_check_passes():
     assert proc.returncode == 0, proc.stdout + proc.stderr
     import ehdob_core
     assert pathlib.Path(ehdob_core.__file__).resolve().parent == ROOT / "ehdob_core"
+
+
+# --- reproducible notebooks: the seeded Monte Carlo chapter gives the same numbers twice -------
+_WALL_CLOCK = re.compile(r"in \d+(\.\d+)? s\b")     # "800 runs in 7.4 s": the only legitimate difference
+
+
+def _text_outputs(nb):
+    out = []
+    for cell in nb.cells:
+        for o in cell.get("outputs", []):
+            name = o.get("metadata", {}).get("scrapbook", {}).get("name", "")
+            if name == "ms_per_run":                          # a glued wall-clock time
+                continue
+            data = o.get("data", {})
+            texts = (o.get("text"), data.get("text/plain"), data.get("text/markdown"), data.get("text/html"))
+            out.append(tuple(_WALL_CLOCK.sub("in <t> s", t) if isinstance(t, str) else t for t in texts))
+    return out
+
+
+@pytest.mark.slow
+def test_monte_carlo_notebook_is_reproducible(tmp_path):
+    import nbformat
+    from nbclient import NotebookClient
+
+    src = ROOT / "notebooks" / "07-robustness-monte-carlo.ipynb"
+    runs = []
+    for _ in range(2):
+        nb = nbformat.read(src, as_version=4)
+        NotebookClient(nb, timeout=600, kernel_name="python3",
+                       resources={"metadata": {"path": str(src.parent)}}).execute()
+        runs.append(_text_outputs(nb))
+    assert runs[0] == runs[1]
+    assert sum(1 for o in runs[0] if any(o)) > 5      # it printed/glued numbers to compare
