@@ -16,7 +16,8 @@ from ehdob_core import dob, gsmc
 from ehdob_core.params import PAPER, SYMBOLS
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-FAST = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomize: the same examples on every run (issue #9: all random draws seeded)
+FAST = settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 
 # --- valid inputs: finite results or a documented error -----------------------------------------
