@@ -30,7 +30,7 @@ from .plant import companion_matrices
 __all__ = [
     "SWITCH_MODES", "nominal_state_matrices", "feedforward_gain", "closed_loop_matrix",
     "switching_function", "switch_value", "control_law", "Theorem1Check", "check_theorem1",
-    "require_theorem1", "lqr_gain", "place_gain", "sliding_error_response", "gsmc_ss",
+    "require_theorem1", "PAPER_LQR_Q", "lqr_gain", "place_gain", "sliding_error_response", "gsmc_ss",
     "CONTROLLER_INPUTS",
 ]
 
@@ -159,26 +159,47 @@ def require_theorem1(params: PaperParams = PAPER) -> None:
         raise ValueError("k / c violate Theorem 1: " + "; ".join(chk.messages))
 
 
-def lqr_gain(params: PaperParams = PAPER, Q=(0.1, 0.0, 0.0), R: float = 1.0) -> np.ndarray:
+#: Diagonal LQR weights (R = 1) that reproduce the paper's k to its printed digits (chapter 03).
+PAPER_LQR_Q = (0.1, 0.01, 0.01)
+
+
+def lqr_gain(params: PaperParams = PAPER, Q=PAPER_LQR_Q, R: float = 1.0) -> np.ndarray:
     """LQR state-feedback gain of (A_n, b_n) from :func:`control.lqr`.
 
     Parameters
     ----------
     Q : sequence of 3 floats or (3, 3) array
-        State weight (a sequence means a diagonal matrix).
+        State weight (a sequence means a diagonal matrix); the default
+        :data:`PAPER_LQR_Q` gives the paper's k.
     R : float
         Input weight.
+
+    Raises
+    ------
+    ValueError
+        For a non-finite or indefinite Q, R ≤ 0, or weights whose gain does
+        not make A_n − b_n k Hurwitz (e.g. Q = 0, which leaves the integrator
+        of Eq. (1) undetected).
     """
-    Q = np.diag(Q) if np.ndim(Q) == 1 else np.asarray(Q, float)
-    if Q.shape != (3, 3) or not np.all(np.isfinite(Q)):
-        raise ValueError(f"Q must be 3 weights or a finite 3×3 matrix, got shape {Q.shape}")
+    try:
+        Q = np.diag(np.asarray(Q, float)) if np.ndim(Q) == 1 else np.asarray(Q, float)
+    except (TypeError, ValueError):
+        raise ValueError(f"Q must be 3 weights or a 3×3 matrix of real numbers, got {Q!r}") from None
+    if Q.shape != (3, 3):
+        raise ValueError(f"Q must be 3 weights or a 3×3 matrix, got shape {Q.shape}")
+    if not np.all(np.isfinite(Q)):
+        raise ValueError(f"Q must be finite, got {Q.tolist()}")
     if not np.all(np.linalg.eigvalsh((Q + Q.T) / 2) >= -1e-12):
         raise ValueError("Q must be positive semidefinite")
-    if not np.isfinite(R) or R <= 0:
-        raise ValueError(f"R must be finite and > 0, got {R!r}")
+    if isinstance(R, bool) or not np.isscalar(R) or not np.isfinite(R) or R <= 0:
+        raise ValueError(f"R must be a finite number > 0, got {R!r}")
     A, b = nominal_state_matrices(params)
-    K, _, _ = ct.lqr(A, b.reshape(3, 1), Q, np.array([[R]]))
-    return np.asarray(K).ravel()
+    K, _, _ = ct.lqr(A, b.reshape(3, 1), Q, np.array([[float(R)]]))
+    k = np.asarray(K).ravel()
+    if not np.all(np.linalg.eigvals(A - np.outer(b, k)).real < 0):
+        raise ValueError(f"Q = {np.diag(Q).tolist()} gives a k that does not make A_n − b_n k Hurwitz: "
+                         "weight the position error (Q[0, 0] > 0)")
+    return k
 
 
 def place_gain(params: PaperParams = PAPER, poles=(-10.0, -20.0, -30.0)) -> np.ndarray:

@@ -47,7 +47,7 @@ from threadpoolctl import ThreadpoolController
 from .params import PAPER, PaperParams
 from .plant import LOAD_MODELS, plant_ss
 from .dob import dob_ss, dob_steady_motion_state, small_gain_margin
-from .gsmc import CONTROLLER_INPUTS, SWITCH_MODES, check_theorem1, gsmc_ss
+from .gsmc import CONTROLLER_INPUTS, SWITCH_MODES, check_theorem1, gsmc_ss, require_theorem1
 from .pid import DERIVATIVE_MODES, pid_ss
 from .reference import SineReference, as_reference
 from .measurement import MEASUREMENTS, DEFAULT_OMEGA_F, DEFAULT_OBSERVER_POLES, differentiator_ss, observer_ss
@@ -625,7 +625,10 @@ class SimResult:
             raise ValueError(f"window must satisfy t0 ≤ t1 (finite), got t0={t0!r}, t1={t1!r}")
         if t0 < self.t[0] - 1e-12 or t1 > self.t[-1] + 1e-9:
             raise ValueError(f"window [{t0}, {t1}] is outside the simulated span [{self.t[0]}, {self.t[-1]:.6g}]")
-        return (self.t >= t0 - 1e-12) & (self.t <= t1 + 1e-12)
+        m = (self.t >= t0 - 1e-12) & (self.t <= t1 + 1e-12)
+        if not np.any(m):
+            raise ValueError(f"window [{t0}, {t1}] contains no sample (step {self.h:g} s)")
+        return m
 
     def rms(self, t0=None, t1=None, signal: str = "e") -> float:
         """RMS of a signal (default the tracking error) over [t0, t1] (time-weighted, trapezoid)."""
@@ -796,6 +799,26 @@ def closed_loop_poles(scheme: str, params: PaperParams = PAPER, load: str = "pap
     return np.linalg.eigvals(_without_sigma(closed_loop_system(scheme, params, load, derivative, N, **measurement)))
 
 
+#: Smallest τ with which the simulator is validated against solve_ivp (tests).
+_TAU_MIN = 1e-4
+#: Largest h·|λ|max (fastest closed-loop mode) for the step: the linear part
+#: is exact at any h, but the held switch, friction and measurement inputs
+#: are not; measured against solve_ivp and h/10, h·|λ| = 3 and 10 are still
+#: accurate to 3e-4 and 1e-5 deg.  Above this bound the default step is
+#: refined and an explicit h is refused.
+_H_LAMBDA_MAX = 20.0
+
+
+def _real(name, value, rule, ok):
+    """``value`` as a float if it is a finite real number satisfying ``ok``; else ValueError naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a real number with {rule}, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or not ok(value):
+        raise ValueError(f"{name} must be finite with {rule}, got {value!r}")
+    return value
+
+
 def _as_x0(x0):
     arr = np.asarray(x0, float)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
@@ -885,33 +908,39 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
         raise TypeError("params must be a PaperParams")
     if switch not in SWITCH_MODES:
         raise ValueError(f"switch must be one of {SWITCH_MODES}, got {switch!r}")
-    if switch == "sat" and (phi is None or not np.isfinite(phi) or phi <= 0):
-        raise ValueError(f"phi (boundary-layer width) must be finite and > 0 for switch='sat', got {phi!r}")
+    if switch == "sat":
+        _real("phi", phi, "phi > 0 (boundary-layer width, needed for switch='sat')", lambda x: x > 0)
     if load not in LOAD_MODELS:
         raise ValueError(f"load must be one of {sorted(LOAD_MODELS)}, got {load!r}")
     if derivative not in DERIVATIVE_MODES:
         raise ValueError(f"derivative must be one of {DERIVATIVE_MODES}, got {derivative!r}")
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be finite and > 0 s, got {t_final!r}")
-    h = DEFAULT_H if h is None else h
-    if not (np.isfinite(h) and 0 < h <= 1e-2):
-        raise ValueError(f"h (integration step) must satisfy 0 < h ≤ 1e-2 s, got {h!r}")
+    _real("N", N, "N > 0 (derivative filter bandwidth, rad/s)", lambda x: x > 0)
+    _real("t_final", t_final, "t_final > 0 s", lambda x: x > 0)
+    h_given = h is not None
+    h = _real("h", DEFAULT_H if h is None else h, "0 < h ≤ 1e-2 s (integration step)", lambda x: 0 < x <= 1e-2)
+    if t_final < h:
+        raise ValueError(f"t_final = {t_final:g} s must be at least one integration step h = {h:g} s")
+    if Ts is not None:
+        Ts = _real("Ts", Ts, "Ts > 0 s (sample time)", lambda x: x > 0)
+    if "dob" in scheme and params.tau < _TAU_MIN:
+        raise ValueError(f"tau = {params.tau:g} s is below {_TAU_MIN:g} s, the range in which the simulator is "
+                         f"validated: the DOB's realisation has terms in 1/τ⁴ and its matrix exponential "
+                         f"loses accuracy there")
     if "gsmc" in scheme:
-        chk = check_theorem1(params)
-        if not chk.ok:
-            raise ValueError("k / c violate Theorem 1: " + "; ".join(chk.messages))
+        require_theorem1(params)
     ref = SineReference(params.amplitude, params.frequency) if reference is None else as_reference(reference)
     x0 = _as_x0(params.x0)
     has_dob, has_s = "dob" in scheme, "gsmc" in scheme
     # without a switching function the switch realisation is irrelevant
     mode = {"sgn": 0, "sat": 1, "eq": 2}[switch] if has_s else 0
     phi_v = float(phi) if mode == 1 else 1.0
-    limit = 1e3 * (params.amplitude + np.max(np.abs(x0)) + 1.0)
+    limit = 1e3 * (params.amplitude + float(np.max(np.abs(x0))) + 1.0)      # (a Python float: inf, not a warning)
+    if not math.isfinite(limit):
+        raise ValueError("amplitude and x0 are too large to detect a divergence (their scale overflows)")
     if measurement not in MEASUREMENTS:
         raise ValueError(f"measurement must be one of {MEASUREMENTS}, got {measurement!r}")
     for name, val in (("noise_std", noise_std), ("quantization", quantization)):
-        if isinstance(val, bool) or not np.isscalar(val) or not np.isfinite(val) or val < 0:
-            raise ValueError(f"{name} must be a finite number ≥ 0 (deg), got {val!r}")
+        _real(name, val, f"{name} ≥ 0 (deg)", lambda x: x >= 0)
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool):
         raise TypeError(f"seed must be an integer, got {seed!r}")
     rng = np.random.default_rng(seed)
@@ -919,10 +948,13 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
     if measurement != "exact":
         mopts = dict(measurement=measurement)
         if measurement == "differentiator":
-            mopts["omega_f"] = float(omega_f)
+            mopts["omega_f"] = _real("omega_f", omega_f, "omega_f > 0 (rad/s)", lambda x: x > 0)
         else:
-            mopts["observer_poles"] = tuple(complex(p_) if np.iscomplex(p_) else float(np.real(p_))
-                                            for p_ in np.atleast_1d(observer_poles))
+            try:
+                poles = np.atleast_1d(np.asarray(observer_poles, complex))
+            except (TypeError, ValueError):
+                raise ValueError(f"observer_poles must be 3 numbers, got {observer_poles!r}") from None
+            mopts["observer_poles"] = tuple(complex(p_) if p_.imag else float(p_.real) for p_ in poles)
     opts = dict(switch=switch, phi=phi, load=load, derivative=derivative, N=N, noise_std=noise_std,
                 quantization=quantization, seed=seed, measurement=measurement, diverged_at=None)
     opts.update(mopts)
@@ -935,6 +967,15 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
     if Ts is None:
         mdl = _continuous_model(scheme, params, load, derivative, N, h, phi_v if mode == 1 else None, **mopts)
         sys, eig = mdl["sys"], mdl["eig"]
+        fastest = float(np.max(np.abs(eig)))
+        if h * fastest > _H_LAMBDA_MAX:
+            if h_given:
+                raise ValueError(f"h = {h:g} s is too long for this loop's fastest mode ({fastest:.4g} rad/s): "
+                                 f"need h·|λ|max ≤ {_H_LAMBDA_MAX:g}, i.e. h ≤ {_H_LAMBDA_MAX / fastest:.3g} s")
+            # refine the default step automatically (recorded in .h), dividing t_final exactly
+            h = t_final / math.ceil(t_final * fastest / _H_LAMBDA_MAX)
+            mdl = _continuous_model(scheme, params, load, derivative, N, h, phi_v if mode == 1 else None, **mopts)
+            sys = mdl["sys"]
         if check_stability and np.max(eig.real) >= 0:
             raise ValueError(f"the {scheme} closed loop (switching terms frozen) is unstable, eigenvalue "
                              f"{eig[np.argmax(eig.real)]:.4g}; likely cause: {_loop_cause(scheme, params, mopts)}")

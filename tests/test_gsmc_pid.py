@@ -128,3 +128,17 @@ def test_pid_block():
         pid.pid_ss(derivative="numeric")
     with pytest.raises(ValueError, match="N"):
         pid.pid_ss(derivative="filtered", N=-1.0)
+
+
+def test_default_lqr_weights_reproduce_the_paper_k():
+    np.testing.assert_allclose(gsmc.lqr_gain(), PAPER.k, atol=5e-5)
+    with pytest.raises(ValueError, match="Hurwitz"):
+        gsmc.lqr_gain(Q=(0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="finite"):
+        gsmc.lqr_gain(Q=(np.nan, 0.0, 0.0))
+    with pytest.raises(ValueError, match="R must be"):
+        gsmc.lqr_gain(R=[1.0, 2.0])
+    with pytest.raises(ValueError, match="shape"):
+        gsmc.lqr_gain(Q=np.eye(2))
+    with pytest.raises(ValueError, match="3 finite numbers"):
+        gsmc.place_gain(poles=(-1.0, -2.0))

@@ -124,6 +124,8 @@ def test_windows_metrics():
         r.rms(0, 3)
     with pytest.raises(ValueError, match="t0 ≤ t1"):
         r.rms(1.5, 1.0)
+    with pytest.raises(ValueError, match="contains no sample"):
+        r.max_abs(1.00002, 1.00003)
 
 
 def test_digital_controller_tends_to_continuous():
@@ -165,6 +167,17 @@ def test_divergence_is_reported():
     (dict(scheme="pid", t_final=float("nan")), "t_final"),
     (dict(scheme="pid", t_final=-1.0), "t_final"),
     (dict(scheme="pid", h=0.0), "h "),
+    (dict(scheme="pid", h="fast"), "h must be a real number"),
+    (dict(scheme="pid", t_final=None), "t_final must be a real number"),
+    (dict(scheme="pid", t_final=1e-5), "at least one integration step"),
+    (dict(scheme="pid", Ts="1e-3"), "Ts must be a real number"),
+    (dict(scheme="gsmc", switch="sat", phi="wide"), "phi must be a real number"),
+    (dict(scheme="pid", noise_std=None), "noise_std must be a real number"),
+    (dict(scheme="pid", measurement="differentiator", omega_f="a"), "omega_f must be a real number"),
+    (dict(scheme="pid", measurement="observer", observer_poles="abc"), "observer_poles"),
+    (dict(scheme="pid+dob", tau=1e-5), "tau = 1e-05 s is below"),
+    (dict(scheme="pid", h=1e-4, measurement="differentiator", omega_f=1e6), "too long for this loop's fastest mode"),
+    (dict(scheme="pid", amplitude=1e308), "too large"),
     (dict(scheme="pid", load="heavy"), "load must be one of"),
     (dict(scheme="pid", x0=(0.0, float("nan"), 0.0)), "x0 must be finite"),
     (dict(scheme="pid", derivative="numeric"), "derivative must be one of"),
@@ -196,7 +209,7 @@ def test_fast_estimators_recover_exact_state_results():
     r = eh.simulate("pid+dob", 2.0)
     rd = eh.simulate("pid+dob", 2.0, measurement="differentiator", omega_f=20000.0)
     ro = eh.simulate("dob+gsmc", 2.0, measurement="observer", observer_poles=(-3e4, -3.2e4, -3.4e4))
-    assert np.max(np.abs(rd.y - r.y)) < 0.02
+    assert np.max(np.abs(np.interp(r.t, rd.t, rd.y) - r.y)) < 0.02
     assert abs(ro.rms(1, 2) - eh.simulate("dob+gsmc", 2.0).rms(1, 2)) < 0.05 * ro.rms(1, 2)
 
 
@@ -267,3 +280,18 @@ def test_critical_sample_time_finds_the_first_loss_of_stability():
 def test_closed_loop_poles_drop_sigma():
     p = eh.closed_loop_poles("dob+gsmc")
     assert p.size == eh.closed_loop_system("dob+gsmc").nstates - 1 and np.all(p.real < 0)
+
+
+def test_small_tau_against_solve_ivp():
+    # the lower end of the validated τ range: the DOB poles at −1/τ = −10⁴ rad/s
+    p = PAPER.replace(tau=1e-4)
+    r = eh.simulate("pid+dob", 0.3, params=p, load="none")
+    t_ivp, y_ivp = ivp_simulate("pid+dob", p, r.t[::10], load="none")
+    assert np.max(np.abs(np.interp(t_ivp, r.t, r.y) - y_ivp)) <= TOL_DEG
+
+
+def test_default_step_refines_itself_for_very_fast_modes():
+    r = eh.simulate("pid", 0.2, measurement="differentiator", omega_f=1e6)
+    assert r.h < DEFAULT_H and r.t[-1] == pytest.approx(0.2, abs=1e-12)
+    fine = eh.simulate("pid", 0.2, measurement="differentiator", omega_f=1e6, h=r.h / 2)
+    assert np.max(np.abs(np.interp(fine.t, r.t, r.y) - fine.y)) < TOL_DEG
