@@ -2,7 +2,7 @@
 # The chapters live in the repository's notebooks/ folder; book/notebooks is a
 # symlink to ../notebooks (committed as a symlink), so they are listed as
 # notebooks/NAME. With only_build_toc_files, a notebook that is not listed
-# here is not built (notebooks/00-smoke.ipynb, a throwaway, is not).
+# here is not built.
 format: jb-book
 root: intro
 chapters:

@@ -77,8 +77,8 @@ def test_interactive_figures_change_frame(chromium, book_url, book_html_dir, art
     pages = [d for d in PAGES
              if (book_html_dir / f"{d}.html").is_file()
              and FRAMES_TAG.search((book_html_dir / f"{d}.html").read_text(encoding="utf8"))]
-    if not pages:
-        pytest.skip("no page with a data-ehdob-frames interactive figure yet (the interactive-tuning chapter adds it)")
+    # the interactive-tuning chapter must carry one: its absence is a failure, not a skip
+    assert "notebooks/05-interactive-tuning" in pages, "chapter 05 has no data-ehdob-frames interactive figure"
     for docname in pages:
         rep = bs.load_page(chromium, f"{book_url}{docname}.html", book_url)
         assert not rep.console_errors, f"{docname}: console errors {rep.console_errors}"
