@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 import time
 
 from .params import PAPER
@@ -126,6 +127,15 @@ def _validate(parser, a):
             err(f"argument --Ts: {a.Ts:g} s is longer than --t-final {a.t_final:g} s")
     if a.fig4 == "chattering" and a.fig4_Ts > a.t_final:
         err(f"argument --fig4-Ts: {a.fig4_Ts:g} s is longer than --t-final {a.t_final:g} s")
+    if a.fig4 == "chattering":
+        tc = rp.critical_sample_time("dob+gsmc")
+        if a.fig4_Ts >= tc:
+            err(f"argument --fig4-Ts: {a.fig4_Ts:g} s is too long for the paper's DOB+GSMC gains "
+                f"(stable for Ts < {tc:.4g} s)")
+    out = Path(a.out)
+    for parent in (out, *out.parents):
+        if parent.exists() and not parent.is_dir():
+            err(f"argument --out: {parent} exists and is not a directory")
 
 
 def reproduce(a) -> int:

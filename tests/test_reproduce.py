@@ -255,3 +255,11 @@ def test_table_display_has_markdown_and_html(direct):
     html = t._repr_html_()
     assert html.count("<tr>") == md.count("\n") - 1          # header + one row per table row
     assert "max |e| [deg]" in html and "\\|" not in html
+
+
+def test_cli_rejects_an_out_path_that_is_a_file(tmp_path):
+    f = tmp_path / "not_a_dir"
+    f.write_text("x")
+    proc = subprocess.run([sys.executable, "-m", "ehdob_core", "reproduce", "--out", str(f / "sub"), "--t-final", "1"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2 and "--out" in proc.stderr and "not a directory" in proc.stderr
