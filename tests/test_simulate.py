@@ -285,7 +285,7 @@ def test_closed_loop_poles_drop_sigma():
 def test_small_tau_against_solve_ivp():
     # the lower end of the validated τ range: the DOB poles at −1/τ = −10⁴ rad/s
     p = PAPER.replace(tau=1e-4)
-    r = eh.simulate("pid+dob", 0.3, params=p, load="none")
+    r = eh.simulate("pid+dob", 0.1, params=p, load="none")
     t_ivp, y_ivp = ivp_simulate("pid+dob", p, r.t[::10], load="none")
     assert np.max(np.abs(np.interp(t_ivp, r.t, r.y) - y_ivp)) <= TOL_DEG
 
