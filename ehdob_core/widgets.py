@@ -125,6 +125,23 @@ DEFAULT_SETTINGS: dict[str, object] = dict(
 )
 
 _PARAM_KEYS = ("tau", "q", "amplitude", "frequency", "K_a", "omega_h", "xi_h")
+_REAL_SETTINGS = ("tau", "q", "pole_omega", "pole_zeta", "pole_p3", "lqr_q1", "lqr_q2", "lqr_q3", "lqr_r",
+                  "k1", "k2", "k3", "phi", "amplitude", "frequency", "h", "t_final", "K_a", "omega_h", "xi_h")
+
+
+def _invalid_setting(name, val) -> str:
+    """Why a setting's value has the wrong type ('' if acceptable); range checks happen downstream."""
+    real = not isinstance(val, bool) and isinstance(val, (int, float, np.integer, np.floating)) and np.isfinite(val)
+    if name in _REAL_SETTINGS and not real:
+        return "must be a finite real number"
+    if name == "Ts" and val is not None and not real:
+        return "must be None (continuous) or a finite sample time in s"
+    if name == "schemes" and not (isinstance(val, str) or (isinstance(val, (tuple, list, set))
+                                                          and all(isinstance(v, str) for v in val))):
+        return "must be a scheme name or a sequence of them"
+    if name in ("force",) and not isinstance(val, (bool, np.bool_)):
+        return "must be True or False"
+    return ""
 
 
 # ---------------------------------------------------------------------------
@@ -429,9 +446,14 @@ class TuningDashboard:
         if unknown:
             raise ValueError(f"unknown setting(s) {unknown}; valid: {', '.join(DEFAULT_SETTINGS)}")
         st = dict(self.settings)
-        st.update(settings)
-        sch = st["schemes"]
-        st["schemes"] = (sch,) if isinstance(sch, str) else tuple(sch)
+        self._rejected = []
+        for name, val in settings.items():
+            why = _invalid_setting(name, val)
+            if why:                          # keep the previous value, report it (never raise)
+                self._rejected.append(f"setting {name} {why}, got {val!r}; kept {st[name]!r}")
+            else:
+                st[name] = (val,) if name == "schemes" and isinstance(val, str) else val
+        st["schemes"] = tuple(st["schemes"])
         st["Ts"] = None if st["Ts"] in (None, 0, 0.0) else st["Ts"]
         return st
 
@@ -584,10 +606,10 @@ class TuningDashboard:
                 if entry["small_gain"] is not None:
                     out["small_gain"][sch] = entry["small_gain"]
         t1 = time.perf_counter()
-        if out["problems"]:
+        if out["problems"] or self._rejected:
             out["status"] = "warning"
-            out["message"] = "\n".join(f"{SCHEME_LABELS.get(s, s)} not shown: {msg}"
-                                       for s, msgs in out["problems"].items() for msg in msgs)
+            out["message"] = "\n".join(self._rejected + [f"{SCHEME_LABELS.get(s, s)} not shown: {msg}"
+                                                         for s, msgs in out["problems"].items() for msg in msgs])
         elif not st["schemes"]:
             out["message"] = "no scheme selected"
         else:

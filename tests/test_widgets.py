@@ -179,8 +179,8 @@ def test_divergence_is_reported(dash, monkeypatch):
     (dict(k_preset="nope"), "unknown k preset"),
     (dict(k_preset="poles", pole_zeta=1.5), "damping ratio"),
     (dict(switch="eq", Ts=1e-4), "continuous-time"),
-    (dict(tau="fast"), "invalid settings"),
-    (dict(Ts="slow"), "invalid settings"),
+    (dict(tau="fast"), "setting tau must be a finite real number"),
+    (dict(Ts="slow"), "setting Ts must be None"),
     (dict(t_final=-1.0), "t_final"),
     (dict(h=1.0), "integration step"),
 ])
@@ -254,3 +254,12 @@ def test_k_presets_resolve_as_documented():
     st = dict(W.DEFAULT_SETTINGS, k_preset="lqr-custom", lqr_q1=1.0, lqr_q2=0.1, lqr_q3=1e-4, lqr_r=0.5)
     np.testing.assert_allclose(W.resolve_k(st)[0], gsmc.lqr_gain(PAPER, (1.0, 0.1, 1e-4), 0.5))
     assert not gsmc.check_theorem1(PAPER.replace(k=W.resolve_k({"k_preset": "unstable"})[0])).ok
+
+
+@pytest.mark.parametrize("name,value", [("schemes", None), ("schemes", 5), ("pole_zeta", "x"), ("tau", None),
+                                        ("Ts", "fast"), ("q", float("nan")), ("force", "yes")])
+def test_bad_setting_values_warn_and_name_the_setting(dash, name, value):
+    before = dict(dash.settings)
+    out = dash.update(**{name: value})
+    assert out["status"] == "warning" and f"setting {name}" in out["message"]
+    assert dash.settings[name] == before[name]          # the previous value is kept
