@@ -22,6 +22,7 @@ import control as ct
 
 from .params import PAPER, PaperParams
 from .plant import LOAD_MODELS, plant_ss
+from .simulate import _EX_INPUTS, _OUTPUTS   # the loop's signal names, shared with the simulator
 from .simulate import (DISCRETISATIONS, SCHEMES, SimResult, critical_sample_time as _critical_sample_time,
                        sampled_controller as _sampled_controller, sampled_spectral_radius, simulate)
 
@@ -32,8 +33,6 @@ __all__ = ["METHODS", "sampled_controller", "sampled_loop", "spectral_radius", "
 #: Discretisations accepted (those of :func:`control.sample_system` that give a causal controller).
 METHODS = DISCRETISATIONS
 
-_EX_INPUTS = ["yd", "yd1", "yd2", "yd3", "s0"]
-_OUTPUTS = ["y", "ydot", "yddot", "u", "v", "d", "d_hat", "s"]
 
 
 def _check_scheme(scheme):

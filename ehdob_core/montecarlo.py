@@ -14,7 +14,6 @@ with one BLAS thread (faster for these small matrices on a busy machine).
 """
 from __future__ import annotations
 
-import contextlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,7 +21,7 @@ import numpy as np
 from .params import PAPER, PaperParams
 from .dob import q_filter, small_gain_margin
 from .plant import actual_plant_tf, nominal_plant_tf
-from .simulate import SCHEMES, SimulationDiverged, simulate
+from .simulate import SCHEMES, SimulationDiverged, simulate, single_blas_thread
 
 __all__ = ["UNCERTAIN", "DEFAULT_SPREAD", "OK", "UNSTABLE", "DIVERGED", "STATUS_NAMES", "draw_factors",
            "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult", "run_monte_carlo"]
@@ -123,14 +122,6 @@ def outer_small_gain(params: PaperParams, scheme: str, n_freq: int = 4000) -> fl
     return float(np.max(np.abs(Q * (Gp - Gn) / Gn / (1.0 + C * Gp))))
 
 
-def _single_blas_thread():
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:          # optional: only a speed-up
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
-
-
 @dataclass
 class MonteCarloResult:
     """Outcome of :func:`run_monte_carlo`; rows are schemes, columns plants.
@@ -228,7 +219,7 @@ def run_monte_carlo(schemes, plants, *, t_final: float = 2.0, window: tuple = (0
         from tqdm.auto import tqdm
     except ImportError:                                        # pragma: no cover - tqdm is required
         tqdm = None
-    with _single_blas_thread():
+    with single_blas_thread():
         nominal = plants[0].replace(**{k: getattr(PAPER, k) for k in UNCERTAIN})
         for s in schemes:          # bad options fail here, loudly, not as n "unstable" runs
             simulate(s, t_final, params=nominal, **sim_kw)

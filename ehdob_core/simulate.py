@@ -54,7 +54,7 @@ from .measurement import MEASUREMENTS, DEFAULT_OMEGA_F, DEFAULT_OBSERVER_POLES, 
 
 __all__ = ["SCHEMES", "SimulationDiverged", "SimResult", "simulate", "closed_loop_system",
            "closed_loop_interconnect", "closed_loop_poles", "controller_system", "sampled_controller",
-           "sampled_poles", "sampled_spectral_radius", "DISCRETISATIONS",
+           "sampled_poles", "sampled_spectral_radius", "single_blas_thread", "DISCRETISATIONS",
            "critical_sample_time", "DEFAULT_H"]
 
 SCHEMES = ("pid", "pid+dob", "gsmc", "dob+gsmc")
@@ -70,16 +70,21 @@ _OUTPUTS = ["y", "ydot", "yddot", "u", "v", "d", "d_hat", "s"]
 _BLAS = ThreadpoolController()
 
 
-def _single_threaded_blas(fn):
-    """Run ``fn`` with one BLAS thread.
+def single_blas_thread():
+    """Context manager: run with one BLAS thread.
 
     The simulator's matrices are 3-12 states: a multi-threaded BLAS only adds
     synchronisation (measured here: a 18×18 ``expm`` takes 0.07 ms on one
     thread and ~9 ms with two threads on a busy 2-core machine).
     """
+    return _BLAS.limit(limits=1, user_api="blas")
+
+
+def _single_threaded_blas(fn):
+    """Decorator form of :func:`single_blas_thread`."""
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        with _BLAS.limit(limits=1, user_api="blas"):
+        with single_blas_thread():
             return fn(*args, **kwargs)
     return wrapper
 

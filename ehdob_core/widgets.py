@@ -48,7 +48,6 @@ switching rate) do — with ``switch="sgn"`` the relay switches at the step rate
 """
 from __future__ import annotations
 
-import contextlib
 import html
 import io
 import math
@@ -66,7 +65,8 @@ from matplotlib.text import Text
 from matplotlib.ticker import MaxNLocator
 
 from .params import PAPER, PaperParams
-from .simulate import DEFAULT_H, SCHEMES, SimulationDiverged, sampled_spectral_radius, simulate
+from .simulate import (DEFAULT_H, SCHEMES, SimulationDiverged, sampled_spectral_radius, simulate,
+                       single_blas_thread)
 from . import dob, gsmc
 
 __all__ = [
@@ -285,26 +285,6 @@ def _small_gain(params: PaperParams) -> float:
         if len(_SG_CACHE) > 512:
             _SG_CACHE.popitem(last=False)
     return _SG_CACHE[key]
-
-
-_TPC = None
-
-
-def single_blas_thread():
-    """Context manager: run with one BLAS thread (a no-op without ``threadpoolctl``).
-
-    The simulator works on matrices of order ~10-20 (``expm`` of the loop);
-    multithreaded OpenBLAS only adds synchronisation there, and on a busy
-    2-core machine it made one dashboard update several times slower.
-    """
-    global _TPC
-    try:
-        from threadpoolctl import ThreadpoolController
-    except ImportError:
-        return contextlib.nullcontext()
-    if _TPC is None:
-        _TPC = ThreadpoolController()
-    return _TPC.limit(limits=1, user_api="blas")
 
 
 def _nice_limits(arrays, nbins: int = 5, margin: float = 0.02) -> tuple[float, float]:
