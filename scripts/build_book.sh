@@ -29,8 +29,9 @@ if [[ "${EHDOB_SKIP_SETUP:-0}" != 1 ]]; then
 fi
 export VIRTUAL_ENV="$VENV"
 export PATH="$VENV/bin:$PATH"
-# headless, deterministic plotting in the kernels
-export MPLBACKEND=Agg
+# No MPLBACKEND here: the kernels inherit this environment, and MPLBACKEND=Agg
+# makes plt.show() draw nothing (every figure vanished from the book). The
+# chapters call ehdob_core.chapter.setup(), which draws inline regardless.
 export PYTHONHASHSEED=0
 
 bash "$ROOT/scripts/fetch_assets.sh"

@@ -17,7 +17,6 @@ bash "$ROOT/scripts/build_book.sh"
 
 export VIRTUAL_ENV="$VENV"
 export PATH="$VENV/bin:$PATH"
-export MPLBACKEND=Agg
 export PYTHONHASHSEED=0
 # guard: the tests must run inside the project's own environment
 "$VENV/bin/python" - "$VENV" <<'PY'

@@ -4,6 +4,12 @@ Other fixtures may be added above or below the delimited browser block.
 """
 from __future__ import annotations
 
+import matplotlib
+
+# figures drawn by the tests themselves (this process only): no display needed.
+# Never set MPLBACKEND in the environment instead: nbval's kernels inherit it.
+matplotlib.use("Agg")
+
 # ============================================================================
 # >>> browser fixtures (tests/test_browser.py; helpers in tests/browser_support.py)
 # ============================================================================
