@@ -103,6 +103,16 @@ sphinx:
       html-manager/embed-amd.js: {}   # built-in base/controls/output widgets; no CDN fetch
     intersphinx_mapping: {}   # intersphinx would download inventories
     intersphinx_disabled_reftypes: ["*"]
+    # --- numbering: figures, tables and equations per chapter ("Figure 2.3");
+    # the chapters themselves are numbered by book/_toc.yml (numbered: true)
+    numfig: true
+    numfig_secnum_depth: 1
+    numfig_format:
+      figure: "Figure %s"
+      table: "Table %s"
+      code-block: "Listing %s"
+      section: "Section %s"
+    math_numfig: true          # the book's own labelled equations: (2.1), (2.2), ... (the paper's keep "Eq. (9)")
     # --- strictness (the build runs with -W --keep-going)
     nb_execution_raise_on_error: true
     nb_merge_streams: true

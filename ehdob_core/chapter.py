@@ -21,11 +21,14 @@ the style and the BLAS limit.
 """
 from __future__ import annotations
 
+import math
+
 import matplotlib as mpl
+import numpy as np
 
 from . import schemes
 
-__all__ = ["setup", "in_kernel", "BOOK_RC"]
+__all__ = ["setup", "in_kernel", "BOOK_RC", "fmt_complex", "fmt_poles"]
 
 #: Matplotlib settings of every figure in the book.
 BOOK_RC = {
@@ -76,3 +79,53 @@ def setup(*, blas_threads: int = 1) -> None:
     mpl.rcParams.update(BOOK_RC)
     from threadpoolctl import threadpool_limits
     _BLAS_LIMIT = threadpool_limits(limits=blas_threads, user_api="blas")
+
+
+def fmt_complex(z, digits: int = 3) -> str:
+    """A complex number as a reader writes it: ``-1.381 ± 1.120j`` style pieces, ``-18003``, ``0``.
+
+    Used instead of numpy's repr (``[-1.799954e+04+0.j ...]``) in printed
+    output and figure titles.
+    """
+    z = complex(z)
+    re_, im_ = z.real, z.imag
+    if abs(re_) < 10 ** -(digits + 3):
+        re_ = 0.0
+    r = _fmt_real(re_, digits)
+    if abs(im_) < 10 ** -(digits + 3) * max(1.0, abs(z)):
+        return r
+    return f"{r} {'+' if im_ > 0 else '−'} {_fmt_real(abs(im_), digits)}j"
+
+
+def fmt_poles(poles, digits: int = 3) -> str:
+    """Poles (or eigenvalues) as ``a ± bj`` pairs and reals, sorted by real part, comma-separated."""
+    p = np.asarray(poles, complex).ravel()
+    p = p[np.lexsort((-np.abs(p.imag), -p.real))]
+    out, used = [], np.zeros(p.size, bool)
+    tol = 10 ** -(digits + 2)
+    for i, z in enumerate(p):
+        if used[i]:
+            continue
+        used[i] = True
+        if abs(z.imag) > tol * max(1.0, abs(z)):
+            j = next((j for j in range(p.size) if not used[j] and abs(p[j] - z.conjugate()) <= tol * max(1.0, abs(z))),
+                     None)
+            if j is not None:
+                used[j] = True
+                out.append(f"{_fmt_real(z.real, digits)} ± {_fmt_real(abs(z.imag), digits)}j")
+                continue
+        out.append(fmt_complex(z, digits))
+    return ", ".join(out)
+
+
+def _fmt_real(x: float, digits: int) -> str:
+    """``x`` with ``digits`` significant decimals, a true minus sign, no exponent for ordinary sizes."""
+    if x == 0:
+        return "0"
+    ax = abs(x)
+    if 1e-3 <= ax < 1e6:
+        dec = max(0, digits - int(math.floor(math.log10(ax))) - 1)
+        s = f"{ax:.{dec}f}"
+    else:
+        s = f"{ax:.{digits - 1}e}"
+    return ("−" if x < 0 else "") + s

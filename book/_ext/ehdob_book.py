@@ -265,4 +265,5 @@ def setup(app: Sphinx):
     app.add_directive("ehdob-parameter-table", ParameterTable)
     app.add_directive("ehdob-conventions", Conventions)
     app.add_directive("ehdob-api", ApiReference)
+    app.add_css_file("ehdob-book.css")     # book/_ext/static (added to html_static_path above)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}
