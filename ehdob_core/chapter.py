@@ -28,7 +28,7 @@ import numpy as np
 
 from . import schemes
 
-__all__ = ["setup", "in_kernel", "BOOK_RC", "fmt_complex", "fmt_poles"]
+__all__ = ["setup", "in_kernel", "BOOK_RC", "fmt_complex", "fmt_poles", "show_terms"]
 
 #: Matplotlib settings of every figure in the book.
 BOOK_RC = {
@@ -129,3 +129,37 @@ def _fmt_real(x: float, digits: int) -> str:
     else:
         s = f"{ax:.{digits - 1}e}"
     return ("−" if x < 0 else "") + s
+
+
+def show_terms(lhs: str, expr, per_line: int = 2):
+    """Display a long sympy sum over several lines: ``lhs = t1 + t2`` / ``+ t3 + t4`` ...
+
+    A long symbolic result printed on one line is wider than the page; this
+    shows the same expression term by term in an ``aligned`` block (the terms
+    in sympy's own order, so nothing is rearranged by hand).  Returns the
+    LaTeX string (also displayed when inside IPython).
+    """
+    import sympy as sp
+
+    if isinstance(per_line, bool) or not isinstance(per_line, int) or per_line < 1:
+        raise ValueError(f"per_line must be an integer ≥ 1, got {per_line!r}")
+    terms = sp.Add.make_args(sp.sympify(expr))
+    terms = sp.Add(*terms).as_ordered_terms() if len(terms) > 1 else list(terms)
+    rows = []
+    for i in range(0, len(terms), per_line):
+        chunk = ""
+        for j, t in enumerate(terms[i:i + per_line]):
+            tex = sp.latex(t)
+            if i + j == 0:
+                chunk += tex
+            elif tex.startswith("-"):
+                chunk += " - " + tex[1:]
+            else:
+                chunk += " + " + tex
+        rows.append(chunk)
+    body = (lhs + " &= " + rows[0] + "".join(r" \\ &\quad " + r for r in rows[1:]))
+    tex = r"\begin{aligned}" + body + r"\end{aligned}"
+    if in_kernel():
+        from IPython.display import Math, display
+        display(Math(tex))
+    return tex

@@ -65,24 +65,43 @@ def _has_image(cell) -> bool:
     return any(any(k.startswith("image/") for k in o.get("data", {})) for o in cell.get("outputs", []))
 
 
+#: Code that draws a matplotlib figure (the cell must then declare it).
+DRAWS = re.compile(r"plt\.show\(|plt\.subplots\(|plt\.figure\(|display\(\s*fig\w*|\.savefig\(|\bfigure\d\(")
+
+
 def notebook_figures(source: Path, executed: Path | None) -> NotebookFigures:
-    """Figures declared by the notebook ``source`` and drawn by its executed copy ``executed``."""
+    """Figures declared by the notebook ``source`` and drawn by its executed copy ``executed``.
+
+    The count comes from the code (the figure metadata, and a check that no
+    cell draws without declaring), independently of the page.  The executed
+    copy is compared too when it carries outputs (MyST-NB writes a cached
+    notebook without them).
+    """
     src = json.loads(source.read_text(encoding="utf8"))
     out = NotebookFigures()
     ids = []
-    for cell in src["cells"]:
+    for i, cell in enumerate(src["cells"]):
+        if cell["cell_type"] != "code":
+            continue
         meta = _figure_meta(cell)
         fig = meta.get("figure") or {}
-        if cell["cell_type"] == "code" and fig:
+        tags = set(cell.get("metadata", {}).get("tags", []))
+        if fig:
             name = fig.get("name") or f"<unnamed figure in cell {cell.get('id')}>"
             out.declared.append(name)
             ids.append(cell.get("id"))
             if not fig.get("caption") or not (meta.get("image") or {}).get("alt"):
                 out.missing_caption.append(name)
+        elif DRAWS.search("".join(cell["source"])) and not tags & {"remove-output", "remove-cell"}:
+            # a helper that only defines a plotting function draws nothing by itself
+            body = "".join(cell["source"])
+            if not re.fullmatch(r"(?s)\s*(?:(?:def|class|import|from)\b.*)", body) or "plt.show(" in body.split("\ndef ")[0]:
+                out.undeclared_images.append(i)
     if executed is None or not executed.is_file():
-        out.not_drawn = list(out.declared)
         return out
     ex = json.loads(executed.read_text(encoding="utf8"))
+    if not any(c.get("outputs") for c in ex["cells"] if c["cell_type"] == "code"):
+        return out                        # a cached copy without outputs: nothing to compare
     by_id = {c.get("id"): c for c in ex["cells"]}
     for name, cid in zip(out.declared, ids):
         if cid not in by_id or not _has_image(by_id[cid]):
@@ -90,7 +109,7 @@ def notebook_figures(source: Path, executed: Path | None) -> NotebookFigures:
     for i, cell in enumerate(ex["cells"]):
         if cell["cell_type"] != "code":
             continue
-        if _has_image(cell) and not (_figure_meta(cell).get("figure")):
+        if _has_image(cell) and not (_figure_meta(cell).get("figure")) and i not in out.undeclared_images:
             out.undeclared_images.append(i)
         for o in cell.get("outputs", []):
             html = "".join(o.get("data", {}).get("text/html", ""))
@@ -133,6 +152,7 @@ const done = arguments[arguments.length - 1];
     caption: im.closest('figure') && im.closest('figure').querySelector('figcaption')
              ? im.closest('figure').querySelector('figcaption').innerText.trim().slice(0, 200) : null,
     frames: !!im.closest('[data-ehdob-frames]'),
+    inWidget: !!im.closest('.widget-subarea, .jupyter-widgets'),
   }));
   // display equations: the math box against the column; a box may scroll, never clip
   const displays = Array.from(article.querySelectorAll('mjx-container[display="true"], mjx-container[jax][display]')).filter(visible);
@@ -210,6 +230,9 @@ def page_problems(view: PageView, figures: NotebookFigures | None) -> list[str]:
         for im in shown:
             if im["inFigure"] and not re.match(r"^Fig(?:ure|\.)\s*\d+(\.\d+)*", im["caption"] or ""):
                 p.append(f"[{w}px] figure {im['figureId']!r} has no numbered caption: {im['caption']!r}")
+        for im in shown:
+            if not (im["inFigure"] or im["frames"] or im.get("inWidget")):
+                p.append(f"[{w}px] an image outside any numbered figure: {im['src'][:60]}")
         if view.frames < figures.frames:
             p.append(f"[{w}px] {figures.frames} kernel-free interactive figures drawn, {view.frames} on the page")
         n_need = len(figures.declared) + figures.frames
@@ -244,8 +267,8 @@ def page_problems(view: PageView, figures: NotebookFigures | None) -> list[str]:
 def figure_problems(figures: NotebookFigures) -> list[str]:
     """Problems visible from the notebook alone (no browser)."""
     p = [f"figure {n!r} has no caption or no alt text in its cell metadata" for n in figures.missing_caption]
-    p += [f"executed cell {i} draws an image but declares no figure (mystnb.figure.name/caption)"
-          for i in figures.undeclared_images]
+    p += [f"cell {i} draws an image but declares no figure (mystnb.figure.name/caption)"
+          for i in sorted(figures.undeclared_images)]
     p += [f"figure {n!r} is declared but its cell drew no image (a backend without inline figures?)"
           for n in figures.not_drawn]
     return p
