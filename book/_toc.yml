@@ -19,6 +19,7 @@ parts:
     chapters:
       - file: notebooks/01-plant-and-loads
       - file: notebooks/02-disturbance-observer
+      - file: notebooks/02b-sliding-mode-primer
       - file: notebooks/03-global-sliding-mode
       - file: notebooks/04-simulation-comparison
       - file: notebooks/05-interactive-tuning
