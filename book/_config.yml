@@ -92,6 +92,7 @@ sphinx:
     # sphinx_design (dropdowns, tabs, cards) is already loaded by Jupyter Book
   local_extensions:
     ehdob_book: _ext/         # offline JS static path, parameter table, API directive
+    ehdob_download: _ext/     # the code download (notebooks + ehdob_core wheel + recipe), header button
   config:
     bibtex_default_style: alpha          # list labels like [LT96]; never confused with the paper's [3]
     bibtex_reference_style: author_year  # cites read (Lee and Tomizuka, 1996); the paper's [n] is in each entry's note
