@@ -120,6 +120,7 @@ sphinx:
     # --- API reference
     autosummary_generate: false
     autodoc_member_order: bysource
+    autodoc_preserve_defaults: true   # signatures show `params=PAPER`, not the repr of a full PaperParams(...)
     autodoc_typehints: description
     napoleon_numpy_docstring: true
     napoleon_google_docstring: false

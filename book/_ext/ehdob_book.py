@@ -11,8 +11,10 @@
 * ``{ehdob-conventions}``: the modelling conventions, from
   :data:`ehdob_core.params.CONVENTIONS`.
 * ``{ehdob-api}``: an ``automodule`` (plus an ``autosummary`` overview) for every
-  public module of ``ehdob_core``, discovered with :mod:`pkgutil`, so a new
-  module appears in the API reference without editing the page.
+  public module of ``ehdob_core``, discovered with :mod:`pkgutil` and shown in
+  the book's order (:data:`API_GROUPS`); a module not yet placed there appears
+  under "Other modules", so a new module is never missing from the reference.
+  ``$...$`` in docstrings is rendered as math.
 """
 from __future__ import annotations
 
@@ -164,41 +166,125 @@ class Conventions(SphinxDirective):
         return [_table(["Question the paper leaves open", "The book's default"], body, [35, 65])]
 
 
+#: The API reference in the book's reading order: parameters -> models and
+#: controllers -> simulator -> figures and dashboards -> teaching helpers.
+#: A public module of ``ehdob_core`` not listed here goes to the group
+#: :data:`API_OTHER` (placed last, modules sorted by name), and
+#: ``tests/test_api_order.py`` names it so it can be placed.
+API_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("Parameters and conventions", ("params", "schemes", "options")),
+    ("Plant, disturbance observer and controllers", ("plant", "dob", "gsmc", "pid", "reference", "measurement",
+                                                     "symbolic")),
+    ("Simulator", ("simulate", "engines", "results", "checks", "digital", "montecarlo", "reproduce")),
+    ("Figures, sliders and dashboards", ("plotting", "frames", "kernel_free", "sliders", "explorers", "tuning",
+                                         "widgets")),
+    ("Teaching helpers", ("chapter", "primer", "selfcheck")),
+)
+API_OTHER = "Other modules"
+
+
+def public_modules(pkg_name: str = "ehdob_core") -> list[str]:
+    """Short names of the public modules of a package (``pkgutil``; ``_private`` and ``__main__`` excluded)."""
+    pkg = importlib.import_module(pkg_name)
+    return sorted(m.name for m in pkgutil.iter_modules(pkg.__path__) if not m.name.startswith("_"))
+
+
+def api_module_order(pkg_name: str = "ehdob_core") -> list[tuple[str, list[str]]]:
+    """``[(group title, [module short names])]`` in the book's order; every public module exactly once.
+
+    Listed modules that do not exist (yet) are skipped; existing modules not
+    listed go to :data:`API_OTHER`, last.
+    """
+    present = public_modules(pkg_name)
+    order, placed = [], set()
+    for title, names in API_GROUPS:
+        mods = [n for n in names if n in present and n not in placed]
+        placed.update(mods)
+        if mods:
+            order.append((title, mods))
+    rest = [n for n in present if n not in placed]
+    if rest:
+        order.append((API_OTHER, rest))
+    return order
+
+
 class ApiReference(SphinxDirective):
-    """``automodule`` + ``autosummary`` for every public module of a package (default ``ehdob_core``)."""
+    """``automodule`` + ``autosummary`` for every public module of a package, in :data:`API_GROUPS` order."""
 
     optional_arguments = 1
     has_content = False
 
     def run(self):
         pkg_name = self.arguments[0] if self.arguments else "ehdob_core"
-        pkg = importlib.import_module(pkg_name)
         lines = [f".. automodule:: {pkg_name}", "   :no-members:", ""]
-        mods = sorted(
-            m.name for m in pkgutil.iter_modules(pkg.__path__, prefix=pkg_name + ".")
-            if not m.name.rsplit(".", 1)[1].startswith("_")
-        )
-        for mod_name in mods:
-            self.env.note_dependency(importlib.import_module(mod_name).__file__)
-            mod = importlib.import_module(mod_name)
-            title = f"``{mod_name}``"
-            lines += [title, "-" * len(title), ""]
-            public = [n for n in getattr(mod, "__all__", []) if not n.startswith("_")]
-            # summary table: the module's own classes and functions (data objects such as
-            # dicts would be summarised by their type's docstring)
-            own = [n for n in public
-                   if (inspect.isclass(getattr(mod, n, None)) or inspect.isfunction(getattr(mod, n, None)))
-                   and getattr(getattr(mod, n), "__module__", None) == mod_name]
-            lines += [f".. currentmodule:: {mod_name}", ""]
-            if own:
-                lines += [".. autosummary::", "   :nosignatures:", ""]
-                lines += [f"   {n}" for n in own]
-                lines += [""]
-            lines += [f".. automodule:: {mod_name}", "   :members:", "   :show-inheritance:", ""]
+        groups = api_module_order(pkg_name)
+        # an overview: one line per group with its modules
+        lines += ["**Contents.**", ""]
+        for title, mods in groups:
+            refs = ", ".join(f":mod:`~{pkg_name}.{m}`" for m in mods)
+            lines += [f"* {title}: {refs}"]
+        lines += [""]
+        for title, mods in groups:
+            lines += [title, "=" * len(title), ""]
+            for short in mods:
+                mod_name = f"{pkg_name}.{short}"
+                mod = importlib.import_module(mod_name)
+                self.env.note_dependency(mod.__file__)
+                heading = f"``{mod_name}``"
+                lines += [heading, "-" * len(heading), ""]
+                public = [n for n in getattr(mod, "__all__", []) if not n.startswith("_")]
+                # summary table: the module's own classes and functions (data objects such as
+                # dicts would be summarised by their type's docstring)
+                own = [n for n in public
+                       if (inspect.isclass(getattr(mod, n, None)) or inspect.isfunction(getattr(mod, n, None)))
+                       and getattr(getattr(mod, n), "__module__", None) == mod_name]
+                lines += [f".. currentmodule:: {mod_name}", ""]
+                if own:
+                    lines += [".. autosummary::", "   :nosignatures:", ""]
+                    lines += [f"   {n}" for n in own]
+                    lines += [""]
+                if not public:       # no __all__: the whole module, as autodoc sees it
+                    lines += [f".. automodule:: {mod_name}", "   :members:", "   :show-inheritance:", ""]
+                    continue
+                # the module's docstring stays visible; its members fold into one dropdown, so the
+                # page is a readable overview (a link into the dropdown opens it)
+                lines += [f".. automodule:: {mod_name}", "   :no-members:", ""]
+                # as automodule :members: does: data only with a `#:` doc comment (else autodoc
+                # would show the docstring of the value's type)
+                from sphinx.pycode import ModuleAnalyzer
+                attr_docs = {name for (ns, name), doc in ModuleAnalyzer.for_module(mod_name).find_attr_docs().items()
+                             if ns == "" and any(line.strip() for line in doc)}
+                members = [n for n in public
+                           if inspect.isclass(getattr(mod, n, None)) or inspect.isroutine(getattr(mod, n, None))
+                           or n in attr_docs]
+                lines += [".. dropdown:: " + f"Every member of ``{short}`` ({len(members)})",
+                          "   :class-container: ehdob-api-members", ""]
+                for n in members:
+                    obj = getattr(mod, n, None)
+                    kind = ("autoclass" if inspect.isclass(obj) else "autofunction" if inspect.isroutine(obj)
+                            else "autodata")
+                    lines += [f"   .. {kind}:: {n}"]
+                    if kind == "autoclass":
+                        lines += ["      :members:", "      :show-inheritance:"]
+                    lines += [""]
         container = nodes.container(classes=["ehdob-api"])
         content = StringList(lines, source=f"<ehdob-api {pkg_name}>")
         nested_parse_with_titles(self.state, content, container)
         return container.children
+
+
+_DOLLAR = re.compile(r"(?<![\\$])\$(?!\s)([^$\n]+?)(?<!\s)\$(?!\$)")
+
+
+def _dollar_math(app, what, name, obj, options, lines: list[str]) -> None:
+    """``$x^2$`` in a docstring becomes ``:math:`x^2``` (MathJax renders it); backticked text is kept."""
+    for i, line in enumerate(lines):
+        if "$" not in line:
+            continue
+        parts = _CODE.split(line)
+        for j in range(0, len(parts), 2):   # even indices: outside backticks
+            parts[j] = _DOLLAR.sub(lambda m: ":math:`" + m.group(1).replace("`", "") + "`", parts[j])
+        lines[i] = "".join(parts)
 
 
 _CODE = re.compile(r"(`+[^`]*`+)")                     # ``literal``, :math:`...`, `ref`
@@ -261,6 +347,7 @@ def setup(app: Sphinx):
     # early: a later html-page-context handler may return a template name, which stops the event
     app.connect("html-page-context", _dedupe_scripts, priority=1)
     app.connect("builder-inited", _add_vendor_static)
+    app.connect("autodoc-process-docstring", _dollar_math, priority=400)   # before the bars are escaped
     app.connect("autodoc-process-docstring", _escape_abs_bars)
     app.add_directive("ehdob-parameter-table", ParameterTable)
     app.add_directive("ehdob-conventions", Conventions)
