@@ -30,6 +30,7 @@ parts:
       - file: notebooks/10-measuring-the-state
   - caption: Reference
     chapters:
+      - file: glossary
       - file: errata
       - file: bibliography
       - file: api
