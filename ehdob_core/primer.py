@@ -72,7 +72,7 @@ __all__ = [
     "PrimerResult", "simulate", "switching_value", "reaching_time", "reaching_time_bound",
     "reaching_eta", "sliding_motion", "equivalent_control", "boundary_layer_bound",
     "quasi_sliding_band", "unmatched_offset", "integral_surface_gain", "phase_portrait",
-    "frame_slider_html", "fmt",
+    "frame_slider_html", "boundary_layer_slider", "figure_png", "fmt",
 ]
 
 SWITCHES = ("sgn", "sat", "eq")
@@ -564,6 +564,47 @@ def frame_slider_html(pngs: list[bytes], labels: list[str], *, caption: str, axi
         's.addEventListener("input",show);s.addEventListener("change",show);show();})();</script>'
         '</div>'
     )
+
+
+def boundary_layer_slider(layer: dict, *, q: float, D: float, c: float, t_from: float = 6.0,
+                          initial: int | None = None) -> str:
+    """The primer's kernel-free slider: one precomputed frame per boundary-layer width φ.
+
+    ``layer`` maps φ to the :class:`PrimerResult` of a run with ``switch="sat"``;
+    each frame shows the position (with the bound :math:`\\varphi D/(qc)`) and the
+    control after ``t_from``.  Returns the HTML of :func:`frame_slider_html`.
+    Drawn on :class:`matplotlib.figure.Figure` objects (no pyplot state is touched).
+    """
+    from matplotlib.figure import Figure
+
+    phis = list(layer)
+    if not phis:
+        raise ValueError("layer must map at least one φ to a PrimerResult")
+    y_top = 1.1 * max(boundary_layer_bound(phi, q, D, c)["x1"] for phi in phis)
+    pngs, labels = [], []
+    for phi, r in layer.items():
+        fig = Figure(figsize=(8, 2.8))
+        a1, a2 = fig.subplots(1, 2)
+        sl = r.t > t_from
+        bound = boundary_layer_bound(phi, q, D, c)["x1"]
+        a1.plot(r.t[sl], r.x1[sl])
+        a1.axhline(bound, color="k", lw=0.7, ls=":")
+        a1.set_ylim(-0.05 * y_top, y_top)
+        a1.set_title("position $x_1$ (dotted: bound φD/(qc))")
+        a2.step(r.t[sl], r.u[sl], where="post")
+        a2.set_ylim(-1.6 * q, 0.6 * q)
+        a2.set_title("control u")
+        for a in (a1, a2):
+            a.set_xlabel("t")
+            a.grid(True, alpha=0.3)
+        fig.tight_layout()
+        pngs.append(figure_png(fig))
+        labels.append(f"φ = {phi:g}: x₁ → {r.x1[-1]:.4f}, bound φD/(qc) = {bound:.4f}")
+    return frame_slider_html(
+        pngs, labels, caption="Boundary-layer width φ (precomputed frames, no kernel needed)",
+        axis_label="φ", value_labels=[f"{p:g}" for p in phis],
+        initial=len(phis) // 2 if initial is None else initial,
+        alts=[f"Position and control of the sampled boundary-layer controller for width φ = {p:g}" for p in phis])
 
 
 def figure_png(fig, dpi: int = 80) -> bytes:
