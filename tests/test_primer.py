@@ -202,4 +202,4 @@ def test_boundary_layer_slider_has_one_frame_per_width():
     layer = {phi: P.simulate((1.0, 0.0), switch="sat", phi=phi, Ts=0.01, h=0.0025, d=0.5, t_final=2.0)
              for phi in (0.05, 0.2)}
     html = P.boundary_layer_slider(layer, q=1.0, D=0.5, c=1.0, t_from=1.0)
-    assert 'data-ehdob-frames="2"' in html and html.count("data:image/png;base64,") == 2
+    assert 'data-ehdob-frames="2"' in html and html.count("data:image/png;base64,") == 2 + 1   # + the first shown
