@@ -429,6 +429,9 @@ def simulate(x0=(1.0, 0.0), *, c: float = 1.0, q: float = 1.0, d=0.0, d_u=0.0, s
         t_reach = 0.0
     elif switch == "sgn" and s0 == 0.0:
         t_reach = 0.0
+    keys = {r: _regime_matrix(r, K, c, q, phi) for r in ("reach+", "reach-", "slide")
+            + (("layer",) if switch == "sat" else ())}
+    full_step = {r: _propagator(key, 3, float(h)) for r, key in keys.items()}   # the common case
     for i in range(n):
         d_i, du_i = dv[i], duv[i]
         delta = d_i + c * du_i
@@ -440,7 +443,7 @@ def simulate(x0=(1.0, 0.0), *, c: float = 1.0, q: float = 1.0, d=0.0, d_u=0.0, s
             regime, t_event, kind = _next_event(z[2], switch, q, phi, delta, remaining)
             tau = remaining if t_event is None else t_event
             if tau > 0:
-                Phi, Gam = _propagator(_regime_matrix(regime, K, c, q, phi), 3, float(tau))
+                Phi, Gam = (full_step[regime] if tau == h else _propagator(keys[regime], 3, float(tau)))
                 z = Phi @ z + Gam @ w
             if regime == "slide" and switch == "sgn":
                 z[2] = 0.0
