@@ -55,7 +55,7 @@ __all__ = [
     "Variant", "variants", "variants_rows", "variants_markdown", "PAPER_LQR_WEIGHTS", "lqr_scan",
     "lqr_within_limit", "lqr_scan_markdown",
     "deadbeat_phi", "chattering", "chattering_rows", "chattering_markdown",
-    "figure2", "figure3", "figure4", "write_outputs",
+    "figure2", "figure3", "figure4", "write_outputs", "HEADLINE_T_FINAL", "headline_numbers",
 ]
 
 #: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order.
@@ -474,6 +474,40 @@ def verdict(results: Mapping[str, SimResult], windows=None, order=PAPER_SCHEMES)
     holds_in = [w["window"] for w in out if w["holds"]]
     return dict(windows=out, holds_in=holds_in, fails_in=[w["window"] for w in out if not w["holds"]],
                 holds_everywhere=len(holds_in) == len(out))
+
+
+# ---------------------------------------------------------------------------
+# headline numbers (pinned by tests/test_headline_numbers.py)
+# ---------------------------------------------------------------------------
+#: Length of the runs behind :func:`headline_numbers`, s (the windows of :data:`PAPER_WINDOWS` fit in it).
+HEADLINE_T_FINAL = 10.0
+
+
+def headline_numbers(results: Mapping[str, SimResult] | None = None, *, ts_rtol: float = 1e-10) -> dict:
+    """The numbers of Sec. 4 that a modelling change must not move silently.
+
+    Per scheme of :data:`ehdob_core.SCHEMES` and window of :data:`PAPER_WINDOWS`
+    (runs of :data:`HEADLINE_T_FINAL` s, the paper's scenario, continuous-time
+    controllers): the RMS and the maximum of the tracking error e = y_d − y
+    (deg); per scheme the critical sample time of its digital controller
+    (zero-order hold, :func:`critical_sample_time`, s), refined to the
+    relative resolution ``ts_rtol`` so that the stored value is the model's,
+    not the root finder's stopping point.
+
+    ``results`` (scheme → 10-s run) is reused if given; otherwise the runs
+    come from :func:`run_paper_scenario` (memoised).  The dict is what
+    ``scripts/pin_headline_numbers.py`` writes to ``tests/data/headline_numbers.json``.
+    """
+    if results is None:
+        results = run_paper_scenario(HEADLINE_T_FINAL, SCHEMES)
+    errors = {}
+    for sc in SCHEMES:
+        r = results[sc]
+        errors[sc] = {_window_label(t0, t1): dict(rms=r.rms(t0, t1), max=r.max_abs(t0, t1))
+                      for t0, t1 in PAPER_WINDOWS}
+    ts = {sc: float(critical_sample_time(sc, rtol=ts_rtol)) for sc in SCHEMES}
+    return dict(t_final=HEADLINE_T_FINAL, windows=[list(w) for w in PAPER_WINDOWS],
+                tracking_error_deg=errors, critical_sample_time_s=ts)
 
 
 # ---------------------------------------------------------------------------
