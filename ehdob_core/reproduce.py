@@ -55,7 +55,7 @@ __all__ = [
     "Variant", "variants", "variants_rows", "variants_markdown", "PAPER_LQR_WEIGHTS", "lqr_scan",
     "lqr_within_limit", "lqr_scan_markdown",
     "deadbeat_phi", "chattering", "chattering_rows", "chattering_markdown",
-    "figure2", "figure3", "figure4", "write_outputs", "HEADLINE_T_FINAL", "headline_numbers",
+    "figure2", "figure3", "figure4", "write_outputs", "HEADLINE_T_FINAL", "HEADLINE_DIGITAL", "headline_numbers",
 ]
 
 #: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order.
@@ -481,6 +481,9 @@ def verdict(results: Mapping[str, SimResult], windows=None, order=PAPER_SCHEMES)
 # ---------------------------------------------------------------------------
 #: Length of the runs behind :func:`headline_numbers`, s (the windows of :data:`PAPER_WINDOWS` fit in it).
 HEADLINE_T_FINAL = 10.0
+#: Digital runs behind :func:`headline_numbers`: (sample time in s, schemes) — 10 kHz for every scheme
+#: (below the GSMC's critical sample time), 1 kHz for the PID schemes (the GSMC's loop is unstable there).
+HEADLINE_DIGITAL = ((1e-4, SCHEMES), (1e-3, ("pid", "pid+dob")))
 
 
 def headline_numbers(results: Mapping[str, SimResult] | None = None, *, ts_rtol: float = 1e-10) -> dict:
@@ -492,7 +495,8 @@ def headline_numbers(results: Mapping[str, SimResult] | None = None, *, ts_rtol:
     (deg); per scheme the critical sample time of its digital controller
     (zero-order hold, :func:`critical_sample_time`, s), refined to the
     relative resolution ``ts_rtol`` so that the stored value is the model's,
-    not the root finder's stopping point.
+    not the root finder's stopping point; and the tracking errors of the
+    digital controllers of :data:`HEADLINE_DIGITAL` (ZOH, same windows).
 
     ``results`` (scheme → 10-s run) is reused if given; otherwise the runs
     come from :func:`run_paper_scenario` (memoised).  The dict is what
@@ -506,8 +510,14 @@ def headline_numbers(results: Mapping[str, SimResult] | None = None, *, ts_rtol:
         errors[sc] = {_window_label(t0, t1): dict(rms=r.rms(t0, t1), max=r.max_abs(t0, t1))
                       for t0, t1 in PAPER_WINDOWS}
     ts = {sc: float(critical_sample_time(sc, rtol=ts_rtol)) for sc in SCHEMES}
+    digital = {}
+    for Ts, schemes in HEADLINE_DIGITAL:
+        for sc in schemes:
+            r = simulate(sc, HEADLINE_T_FINAL, Ts=Ts)
+            digital[f"{sc} Ts={Ts:g}"] = {_window_label(t0, t1): dict(rms=r.rms(t0, t1), max=r.max_abs(t0, t1))
+                                          for t0, t1 in PAPER_WINDOWS}
     return dict(t_final=HEADLINE_T_FINAL, windows=[list(w) for w in PAPER_WINDOWS],
-                tracking_error_deg=errors, critical_sample_time_s=ts)
+                tracking_error_deg=errors, critical_sample_time_s=ts, digital_tracking_error_deg=digital)
 
 
 # ---------------------------------------------------------------------------

@@ -30,7 +30,8 @@ def main(argv=None) -> int:
     doc = dict(
         about=("Headline numbers of the paper's Sec. 4 as the package computes them: RMS and max tracking "
                "error (deg) per scheme and window of a 10-s run of the paper's scenario (continuous-time "
-               "controllers), and the critical sample time (s) of each scheme's digital controller (ZOH). "
+               "controllers), the critical sample time (s) of each scheme's digital controller (ZOH), and the "
+               "tracking errors of digital controllers at 10 kHz and 1 kHz (ZOH). "
                "Written by scripts/pin_headline_numbers.py; checked by tests/test_headline_numbers.py."),
         **numbers)
     args.out.parent.mkdir(parents=True, exist_ok=True)

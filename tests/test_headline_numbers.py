@@ -16,6 +16,7 @@ RMS error by far less than 1e-7 relative (a single step of q·sgn(s) shifts y
 by O(c·b_n·q·h³) ≈ 1e-9 deg).  Any modelling change worth the name (the step
 h, a load convention, a gain, a discretisation) moves them by 1e-4 or more.
 The critical sample times are refined to 1e-10 relative before they are stored.
+The digital runs (sampled relay, held switch decisions) are as deterministic.
 """
 import json
 import pathlib
@@ -58,6 +59,17 @@ def test_tracking_errors_are_the_pinned_ones(pinned, computed, scheme):
             assert got[name] == pytest.approx(m[name], rel=RTOL), (
                 f"{scheme} {w} s {name} e: {got[name]!r} deg, pinned {m[name]!r}; if the change is intended, "
                 f"re-run scripts/pin_headline_numbers.py and commit the diff with the reason")
+
+
+def test_digital_tracking_errors_are_the_pinned_ones(pinned, computed):
+    runs = pinned["digital_tracking_error_deg"]
+    assert set(runs) == {f"{sc} Ts={Ts:g}" for Ts, schemes in rp.HEADLINE_DIGITAL for sc in schemes}
+    for run, by_window in runs.items():
+        for w, m in by_window.items():
+            got = computed["digital_tracking_error_deg"][run][w]
+            for name in ("rms", "max"):
+                assert got[name] == pytest.approx(m[name], rel=RTOL), (
+                    f"{run} {w} s {name} e: {got[name]!r} deg, pinned {m[name]!r}; if intended, re-pin")
 
 
 @pytest.mark.parametrize("scheme", eh.SCHEMES)
