@@ -42,7 +42,7 @@ def _check_scheme(scheme):
 
 def sampled_controller(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: str | None = None,
                        params: PaperParams = PAPER, derivative: str = "velocity",
-                       N: float = 1000.0) -> ct.StateSpace:
+                       N: float = 1000.0, dob_discretisation: str = "held") -> ct.StateSpace:
     """The controller of ``scheme`` sampled at ``Ts`` (:func:`ehdob_core.simulate.sampled_controller`).
 
     Parameters
@@ -54,14 +54,17 @@ def sampled_controller(scheme: str, Ts: float, method: str = "zoh", *, sigma_met
         schemes); default ``method``.  ``"euler"`` is the left Riemann sum
         σ_{k+1} = σ_k + Ts·g·x_e,k (identical to ``"zoh"``), ``"tustin"`` the
         trapezoid σ_{k+1} = σ_k + Ts·g·(x_e,k + x_e,k+1)/2.
+    dob_discretisation : {"held", "emulation"}
+        The digital DOB sees the held command it applied (default) or is the
+        discretised continuous DOB loop (:func:`ehdob_core.simulate.sampled_controller`).
     """
     _check_scheme(scheme)
-    return _sampled_controller(scheme, Ts, params, derivative, N, method, sigma_method)
+    return _sampled_controller(scheme, Ts, params, derivative, N, method, sigma_method, dob_discretisation)
 
 
 def sampled_loop(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: str | None = None,
                  params: PaperParams = PAPER, load: str = "paper", derivative: str = "velocity",
-                 N: float = 1000.0) -> ct.StateSpace:
+                 N: float = 1000.0, dob_discretisation: str = "held") -> ct.StateSpace:
     """The sampled closed loop: plant + loads (ZOH at ``Ts``) and :func:`sampled_controller`.
 
     Inputs ``yd, yd1, yd2, yd3, s0, w, fric`` (the switch value and the
@@ -72,7 +75,7 @@ def sampled_loop(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: s
     if load not in LOAD_MODELS:
         raise ValueError(f"load must be one of {sorted(LOAD_MODELS)}, got {load!r}")
     ctrl = sampled_controller(scheme, Ts, method, sigma_method=sigma_method, params=params,
-                              derivative=derivative, N=N)
+                              derivative=derivative, N=N, dob_discretisation=dob_discretisation)
     plant = ct.sample_system(plant_ss(params, load), Ts, method="zoh")
     return ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=_OUTPUTS,
                            inputs=_EX_INPUTS + ["w", "fric"], outputs=_OUTPUTS, name=f"{ctrl.name} loop")
@@ -80,7 +83,7 @@ def sampled_loop(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: s
 
 def spectral_radius(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: str | None = None,
                     params: PaperParams = PAPER, load: str = "paper", derivative: str = "velocity",
-                    N: float = 1000.0) -> float:
+                    N: float = 1000.0, dob_discretisation: str = "held") -> float:
     """Spectral radius of the sampled loop without σ (:func:`ehdob_core.sampled_spectral_radius`).
 
     σ only enters s, which only enters through the switch value — an input
@@ -89,7 +92,7 @@ def spectral_radius(scheme: str, Ts: float, method: str = "zoh", *, sigma_method
     """
     _check_scheme(scheme)
     return sampled_spectral_radius(scheme, Ts, params, load, derivative, N, discretisation=method,
-                                   sigma_discretisation=sigma_method)
+                                   sigma_discretisation=sigma_method, dob_discretisation=dob_discretisation)
 
 
 def critical_sample_time(scheme: str, method: str = "zoh", *, sigma_method: str | None = None,

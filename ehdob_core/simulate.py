@@ -24,7 +24,10 @@ convergence study and a cross-check against ``scipy.integrate.solve_ivp``
 Digital controllers (``Ts=...``) are discretised at ``Ts`` by
 :func:`control.sample_system` (zero-order hold by default, see
 :func:`sampled_controller`); their output is held between samples while the
-plant is propagated exactly on ``h = Ts/M``.
+plant is propagated exactly on ``h = Ts/M``.  A digital DOB is a discrete
+block fed with the sampled position and the held command v_k the plant
+receives (``dob_discretisation="held"``); ``"emulation"`` discretises the
+continuous DOB loop instead.
 
 ``switch="eq"`` realises ideal sliding: on each step the switch value is the
 one that puts s back on zero at the end of the step (clipped to [−1, 1]), i.e.
@@ -55,7 +58,7 @@ from .measurement import MEASUREMENTS, DEFAULT_OMEGA_F, DEFAULT_OBSERVER_POLES, 
 __all__ = ["SCHEMES", "SimulationDiverged", "SimResult", "simulate", "closed_loop_system",
            "closed_loop_interconnect", "closed_loop_poles", "controller_system", "sampled_controller",
            "sampled_poles", "sampled_spectral_radius", "single_blas_thread", "DISCRETISATIONS",
-           "critical_sample_time", "DEFAULT_H"]
+           "critical_sample_time", "DEFAULT_H", "DOB_DISCRETISATIONS"]
 
 SCHEMES = ("pid", "pid+dob", "gsmc", "dob+gsmc")
 
@@ -115,6 +118,42 @@ def _controller_params(params: PaperParams) -> PaperParams:
     return params.replace(**{f: getattr(PAPER, f) for f in _PLANT_FIELDS})
 
 
+def _outer_blocks(scheme, params, derivative, N, measurement, omega_f, observer_poles) -> list:
+    """The controller without its DOB: the state estimator (if any) and the PID or GSMC block."""
+    base = pid_ss(params, derivative, N) if scheme.startswith("pid") else gsmc_ss(params)
+    blocks = []
+    if measurement != "exact":
+        est = (differentiator_ss(omega_f) if measurement == "differentiator" else
+               observer_ss(params, observer_poles, "u" if "dob" in scheme else "v"))
+        blocks.append(_relabel(est, inputs=["y"] + est.input_labels[1:], outputs=["y_hat", "ydot_hat", "yddot_hat"]))
+        base = _relabel(base, inputs=["y_hat", "ydot_hat", "yddot_hat"] + base.input_labels[3:])
+    blocks.append(base)
+    return blocks
+
+
+_CONTROLLER_OUTPUTS = ["u", "v", "d_hat", "s"]
+
+
+def _assemble(blocks, outs, name, dt=0) -> ct.StateSpace:
+    """Interconnect ``blocks`` into one block with all of CONTROLLER_INPUTS and the outputs u, v, d_hat, s.
+
+    ``outs`` are the outputs the blocks produce; the others are identically zero.
+    """
+    used = {n for b in blocks for n in b.input_labels}
+    inputs = [n for n in CONTROLLER_INPUTS if n in used]     # estimators ignore ẏ, ÿ
+    sys = ct.interconnect(blocks, inplist=inputs, outlist=outs, name=name, check_unused=False)
+    cols = [CONTROLLER_INPUTS.index(n) for n in inputs]
+    B = np.zeros((sys.nstates, len(CONTROLLER_INPUTS)))
+    B[:, cols] = sys.B
+    C = np.zeros((4, sys.nstates))
+    D = np.zeros((4, len(CONTROLLER_INPUTS)))
+    for i, n in enumerate(_CONTROLLER_OUTPUTS):
+        if n in outs:
+            C[i], D[i, cols] = sys.C[outs.index(n)], sys.D[outs.index(n)]
+    return ct.ss(sys.A, B, C, D, dt, inputs=CONTROLLER_INPUTS, outputs=_CONTROLLER_OUTPUTS,
+                 states=sys.state_labels, name=name)
+
+
 @lru_cache(maxsize=256)
 def controller_system(scheme: str, params: PaperParams = PAPER, derivative: str = "velocity",
                       N: float = 1000.0, measurement: str = "exact", omega_f: float = DEFAULT_OMEGA_F,
@@ -134,32 +173,13 @@ def controller_system(scheme: str, params: PaperParams = PAPER, derivative: str 
     key = _controller_params(params)
     if key != params:        # build (and cache) once per controller, whatever the plant
         return controller_system(scheme, key, derivative, N, measurement, omega_f, observer_poles)
-    base = pid_ss(params, derivative, N) if scheme.startswith("pid") else gsmc_ss(params)
-    blocks = []
-    if measurement != "exact":
-        est = (differentiator_ss(omega_f) if measurement == "differentiator" else
-               observer_ss(params, observer_poles, "u" if "dob" in scheme else "v"))
-        blocks.append(_relabel(est, inputs=["y"] + est.input_labels[1:], outputs=["y_hat", "ydot_hat", "yddot_hat"]))
-        base = _relabel(base, inputs=["y_hat", "ydot_hat", "yddot_hat"] + base.input_labels[3:])
-    blocks.append(base)
+    blocks = _outer_blocks(scheme, params, derivative, N, measurement, omega_f, observer_poles)
     if "dob" in scheme:
         blocks += [dob_ss(params), ct.summing_junction(["u", "-d_hat"], "v", name="v_sum")]
     else:
         blocks += [ct.summing_junction(["u"], "v", name="v_sum")]
     outs = ["u", "v"] + (["d_hat"] if "dob" in scheme else []) + (["s"] if "gsmc" in scheme else [])
-    used = {name for b in blocks for name in b.input_labels}
-    inputs = [name for name in CONTROLLER_INPUTS if name in used]     # estimators ignore ẏ, ÿ
-    sys = ct.interconnect(blocks, inplist=inputs, outlist=outs, name=scheme, check_unused=False)
-    cols = [CONTROLLER_INPUTS.index(name) for name in inputs]
-    B = np.zeros((sys.nstates, len(CONTROLLER_INPUTS)))
-    B[:, cols] = sys.B
-    C = np.zeros((4, sys.nstates))
-    D = np.zeros((4, len(CONTROLLER_INPUTS)))
-    for i, name in enumerate(["u", "v", "d_hat", "s"]):
-        if name in outs:
-            C[i], D[i, cols] = sys.C[outs.index(name)], sys.D[outs.index(name)]
-    return ct.ss(sys.A, B, C, D, inputs=CONTROLLER_INPUTS, outputs=["u", "v", "d_hat", "s"],
-                 states=sys.state_labels, name=scheme)
+    return _assemble(blocks, outs, scheme)
 
 
 def _loop_parts(scheme, params, load, derivative, N, measurement):
@@ -706,44 +726,132 @@ def _check_discretisation(name, method):
         raise ValueError(f"{name} must be one of {DISCRETISATIONS}, got {method!r}")
 
 
+#: How a digital controller's DOB is discretised (:func:`sampled_controller`):
+#: ``"held"`` — the DOB is a discrete block fed with the sampled position and
+#: the held command v_k actually applied (the default); ``"emulation"`` — the
+#: whole continuous controller, with v = u − d̂ closed in continuous time, is
+#: discretised as one block (the book's first version, kept for comparison).
+DOB_DISCRETISATIONS = ("held", "emulation")
+
+
+def _check_dob_discretisation(method):
+    if method not in DOB_DISCRETISATIONS:
+        raise ValueError(f"dob_discretisation must be one of {DOB_DISCRETISATIONS}, got {method!r}")
+
+
+def _sample_block(sys, Ts, method, sigma_method):
+    """``sys`` sampled at ``Ts`` by ``method``, its GSMC state σ (if any) by ``sigma_method``.
+
+    σ never feeds back into the other states (its row and column of A are
+    zero), so the block is the parallel connection of σ and the rest and each
+    part can be sampled on its own.
+    """
+    labels = list(sys.state_labels)
+    sig = [i for i, n in enumerate(labels) if n.endswith(_SIGMA)]
+    if not sig or sigma_method == method:
+        return ct.sample_system(sys, Ts, method=method)
+    A, B, C, D = sys.A, sys.B, sys.C, sys.D
+    i = sig[0]
+    rest = [j for j in range(len(labels)) if j != i]
+    sg = ct.sample_system(ct.ss(A[[i]][:, [i]], B[[i]], C[:, [i]], np.zeros_like(D)), Ts, method=sigma_method)
+    oth = ct.sample_system(ct.ss(A[np.ix_(rest, rest)], B[rest], C[:, rest], D), Ts, method=method)
+    n = len(labels)
+    Ad, Bd, Cd = np.zeros((n, n)), np.zeros_like(B), np.zeros_like(C)
+    Ad[np.ix_(rest, rest)], Bd[rest], Cd[:, rest] = oth.A, oth.B, oth.C
+    Ad[i, i], Bd[i], Cd[:, i] = sg.A[0, 0], sg.B[0], sg.C[:, 0]
+    return ct.ss(Ad, Bd, Cd, oth.D + sg.D, Ts, inputs=sys.input_labels, outputs=sys.output_labels,
+                 states=labels, name=sys.name)
+
+
+def _held_dob_controller(scheme, Ts, params, derivative, N, discretisation, sigma_discretisation, measurement):
+    """Digital controller whose DOB sees the applied command: outer block and DOB sampled apart.
+
+    The outer controller (estimator and PID/GSMC, inputs
+    :data:`CONTROLLER_INPUTS` r, outputs u, s) is sampled by
+    ``discretisation``; the DOB d̂ = Q G_n⁻¹ y − Q v (inputs y, v) is sampled
+    as a block of its own, and the loop v_k = u_k − d̂_k is closed in discrete
+    time, so the Q-filter is driven by the held v_k the plant receives.  With
+    the zero-order hold d̂_k does not depend on v_k (Q is strictly proper and
+    the ZOH keeps D = 0).  A discretisation that gives the v-channel a direct
+    term D_v (Tustin: D_v = −Q(2/Ts)) makes an algebraic loop, which is solved
+    exactly: v_k = (u_k − a_k)/(1 + D_v), a_k the rest of d̂_k — one division
+    the controller can do at the sample.  (``control.interconnect`` refuses
+    algebraic loops, hence the block algebra here.)
+    """
+    full = controller_system(scheme, params, derivative, N, **measurement)
+    m = {**dict(measurement="exact", omega_f=DEFAULT_OMEGA_F, observer_poles=DEFAULT_OBSERVER_POLES), **measurement}
+    p = _controller_params(params)
+    blocks = _outer_blocks(scheme, p, derivative, N, m["measurement"], m["omega_f"], m["observer_poles"])
+    outer = _sample_block(_assemble(blocks, ["u"] + (["s"] if "gsmc" in scheme else []), "outer"), Ts,
+                          discretisation, sigma_discretisation)
+    dob = ct.sample_system(_dob_cached(p), Ts, method=discretisation)       # inputs y, v; output d_hat
+    Ao, Bo, Cu, Du, Cs, Ds = outer.A, outer.B, outer.C[0], outer.D[0], outer.C[3], outer.D[3]
+    Ad, Bdy, Bdv, Cd, Ddy, Ddv = dob.A, dob.B[:, 0], dob.B[:, 1], dob.C[0], dob.D[0, 0], dob.D[0, 1]
+    if 1.0 + Ddv == 0.0:
+        raise ValueError(f"the {discretisation} DOB at Ts = {Ts:g} s makes v_k = u_k − d̂_k singular (1 + D_v = 0)")
+    ey = np.zeros(len(CONTROLLER_INPUTS))
+    ey[CONTROLLER_INPUTS.index("y")] = 1.0
+    alpha = 1.0 / (1.0 + Ddv)
+    Cv = alpha * np.concatenate([Cu, -Cd])              # v = Cv x + Dv r, x = [x_outer, x_dob]
+    Dv = alpha * (Du - Ddy * ey)
+    no = Ao.shape[0]
+    A = np.block([[Ao, np.zeros((no, Ad.shape[0]))], [np.zeros((Ad.shape[0], no)), Ad]])
+    A[no:] += np.outer(Bdv, Cv)
+    B = np.vstack([Bo, np.outer(Bdy, ey) + np.outer(Bdv, Dv)])
+    Cu_x = np.concatenate([Cu, np.zeros(Ad.shape[0])])
+    C = np.vstack([Cu_x, Cv, Cu_x - Cv, np.concatenate([Cs, np.zeros(Ad.shape[0])])])
+    D = np.vstack([Du, Dv, Du - Dv, Ds])
+    # same states, in the same order, as the continuous controller (its initial state, σ's label)
+    assert list(full.state_labels[:no]) == list(outer.state_labels) and A.shape[0] == full.nstates
+    return ct.ss(A, B, C, D, Ts, inputs=CONTROLLER_INPUTS, outputs=_CONTROLLER_OUTPUTS,
+                 states=full.state_labels, name=f"{scheme} sampled")
+
+
 def sampled_controller(scheme: str, Ts: float, params: PaperParams = PAPER, derivative: str = "velocity",
                        N: float = 1000.0, discretisation: str = "zoh", sigma_discretisation: str | None = None,
-                       **measurement) -> ct.StateSpace:
-    """The controller of ``scheme`` sampled at ``Ts`` by :func:`control.sample_system`.
+                       dob_discretisation: str = "held", **measurement) -> ct.StateSpace:
+    """The digital controller of ``scheme`` at the sample time ``Ts``.
 
-    ``sigma_discretisation`` discretises the GSMC's switching-function
-    integral σ = c(A_n − b_n k)∫x_e (Eq. (9)) by its own rule (default: the
-    controller's).  σ never feeds back into the other states (its row and
-    column of A are zero), so the controller is the parallel connection of σ
-    and the rest and each part can be sampled on its own; for σ the ZOH is
-    forward Euler, σ⁺ = σ + Ts·g·x_e, and "tustin" the trapezoid.
+    Parameters
+    ----------
+    discretisation : str
+        How the controller's dynamics are sampled, one of
+        :data:`DISCRETISATIONS` (:func:`control.sample_system`).
+    sigma_discretisation : str, optional
+        The GSMC's switching-function integral σ = c(A_n − b_n k)∫x_e
+        (Eq. (9)) by its own rule (default: ``discretisation``); for σ the
+        ZOH is forward Euler, σ⁺ = σ + Ts·g·x_e, and "tustin" the trapezoid.
+    dob_discretisation : {"held", "emulation"}
+        With a DOB: ``"held"`` (default) samples the outer controller and the
+        DOB as separate blocks and closes v_k = u_k − d̂_k in discrete time,
+        so that d̂_k = Q(G_n⁻¹ y − v) is computed from the sampled position
+        and the command v_k actually applied (held over the sample), as a
+        digital DOB is implemented; ``"emulation"`` samples the continuous
+        controller with v = u − d̂ closed inside it, whose Q-filter then sees
+        an intra-sample v(t) that the plant never receives.  Ignored without
+        a DOB.
     """
     if not (np.isfinite(Ts) and Ts > 0):
         raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
     sigma_discretisation = discretisation if sigma_discretisation is None else sigma_discretisation
     _check_discretisation("discretisation", discretisation)
     _check_discretisation("sigma_discretisation", sigma_discretisation)
+    _check_dob_discretisation(dob_discretisation)
+    if "dob" in scheme and dob_discretisation == "held":
+        return _held_dob_controller(scheme, Ts, params, derivative, N, discretisation, sigma_discretisation,
+                                    measurement)
     ctrl = controller_system(scheme, params, derivative, N, **measurement)
-    labels = list(ctrl.state_labels)
-    if _SIGMA not in labels or sigma_discretisation == discretisation:
-        return ct.sample_system(ctrl, Ts, method=discretisation)
-    A, B, C, D = ctrl.A, ctrl.B, ctrl.C, ctrl.D
-    i = labels.index(_SIGMA)
-    rest = [j for j in range(len(labels)) if j != i]
-    sig = ct.sample_system(ct.ss(A[[i]][:, [i]], B[[i]], C[:, [i]], np.zeros_like(D)), Ts, method=sigma_discretisation)
-    oth = ct.sample_system(ct.ss(A[np.ix_(rest, rest)], B[rest], C[:, rest], D), Ts, method=discretisation)
-    n = len(labels)
-    Ad, Bd, Cd = np.zeros((n, n)), np.zeros_like(B), np.zeros_like(C)
-    Ad[np.ix_(rest, rest)], Bd[rest], Cd[:, rest] = oth.A, oth.B, oth.C
-    Ad[i, i], Bd[i], Cd[:, i] = sig.A[0, 0], sig.B[0], sig.C[:, 0]
-    return ct.ss(Ad, Bd, Cd, oth.D + sig.D, Ts, inputs=CONTROLLER_INPUTS, outputs=ctrl.output_labels,
-                 states=labels, name=f"{scheme} sampled")
+    out = _sample_block(ctrl, Ts, discretisation, sigma_discretisation)
+    return out if sigma_discretisation == discretisation else ct.ss(
+        out.A, out.B, out.C, out.D, Ts, inputs=CONTROLLER_INPUTS, outputs=ctrl.output_labels,
+        states=list(ctrl.state_labels), name=f"{scheme} sampled")
 
 
 @_single_threaded_blas
 def sampled_poles(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
                   derivative: str = "velocity", N: float = 1000.0, discretisation: str = "zoh",
-                  sigma_discretisation: str | None = None, **measurement) -> np.ndarray:
+                  sigma_discretisation: str | None = None, dob_discretisation: str = "held",
+                  **measurement) -> np.ndarray:
     """Eigenvalues (z-plane) of the loop sampled at Ts with the switching terms frozen.
 
     The plant is sampled with a zero-order hold, the controller by
@@ -752,7 +860,8 @@ def sampled_poles(scheme: str, Ts: float, params: PaperParams = PAPER, load: str
     exactly), is left out.
     """
     plant = plant_ss(params, load)
-    ctrl = sampled_controller(scheme, Ts, params, derivative, N, discretisation, sigma_discretisation, **measurement)
+    ctrl = sampled_controller(scheme, Ts, params, derivative, N, discretisation, sigma_discretisation,
+                              dob_discretisation, **measurement)
     A, _, _, _ = _close_loop(ct.sample_system(plant, Ts, method="zoh"), ctrl)
     labels = ["plant_" + n for n in plant.state_labels] + [f"{scheme}_{n}" for n in ctrl.state_labels]
     keep = [i for i, n in enumerate(labels) if not n.endswith("gsmc_sigma")]
@@ -763,8 +872,9 @@ def sampled_spectral_radius(scheme: str, Ts: float, params: PaperParams = PAPER,
                             derivative: str = "velocity", N: float = 1000.0, **options) -> float:
     """max |z| of :func:`sampled_poles`: the sampled loop is stable for small perturbations iff < 1.
 
-    ``**options``: ``discretisation``, ``sigma_discretisation`` and the
-    measurement options of :func:`controller_system`.
+    ``**options``: ``discretisation``, ``sigma_discretisation``,
+    ``dob_discretisation`` (:func:`sampled_controller`) and the measurement
+    options of :func:`controller_system`.
     """
     return float(np.max(np.abs(sampled_poles(scheme, Ts, params, load, derivative, N, **options))))
 
@@ -838,7 +948,7 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
              omega_f: float = DEFAULT_OMEGA_F, observer_poles=DEFAULT_OBSERVER_POLES,
              noise_std: float = 0.0, quantization: float = 0.0, seed: int = 0,
              discretisation: str = "zoh", sigma_discretisation: str | None = None,
-             check_stability: bool = True, allow_divergence: bool = False,
+             dob_discretisation: str = "held", check_stability: bool = True, allow_divergence: bool = False,
              params: PaperParams = PAPER, **overrides) -> SimResult:
     """Simulate one control scheme on the paper's scenario (or a variant).
 
@@ -883,6 +993,11 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
         With ``Ts``: how the controller (and, separately, the switching
         function's integral σ) is discretised, one of :data:`DISCRETISATIONS`
         (see :func:`sampled_controller`); default the zero-order hold.
+    dob_discretisation : {"held", "emulation"}
+        With ``Ts`` and a DOB: ``"held"`` (default) computes d̂ from the
+        sampled position and the held command v_k actually applied;
+        ``"emulation"`` discretises the continuous DOB loop instead (see
+        :func:`sampled_controller`).
     check_stability : bool
         Refuse (ValueError) a loop that is unstable with the switching terms
         frozen (continuous eigenvalues, or the sampled spectral radius with
@@ -967,7 +1082,9 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
         _check_discretisation("discretisation", discretisation)
         _check_discretisation("sigma_discretisation", discretisation if sigma_discretisation is None
                               else sigma_discretisation)
-        opts.update(discretisation=discretisation, sigma_discretisation=sigma_discretisation)
+        _check_dob_discretisation(dob_discretisation)
+        opts.update(discretisation=discretisation, sigma_discretisation=sigma_discretisation,
+                    dob_discretisation=dob_discretisation)
 
     if Ts is None:
         mdl = _continuous_model(scheme, params, load, derivative, N, h, phi_v if mode == 1 else None, **mopts)
@@ -1016,7 +1133,8 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
             raise ValueError(f"Ts (sample time) must be finite and > 0 s, got {Ts!r}")
         if Ts > t_final:
             raise ValueError(f"Ts = {Ts:g} s must not exceed t_final = {t_final:g} s")
-        dopts = dict(discretisation=discretisation, sigma_discretisation=sigma_discretisation, **mopts)
+        dopts = dict(discretisation=discretisation, sigma_discretisation=sigma_discretisation,
+                     dob_discretisation=dob_discretisation, **mopts)
         rho = sampled_spectral_radius(scheme, Ts, params, load, derivative, N, **dopts)
         if check_stability and rho >= 1:
             tc = critical_sample_time(scheme, params, load, derivative=derivative, N=N, **dopts)
@@ -1051,7 +1169,9 @@ def simulate(scheme: str, t_final: float = 2.0, *, Ts: float | None = None, swit
         W = W[idx]
         d = pl.C[3] @ XP.T + pl.D[3, 1] * F
         sd = sigma_discretisation if sigma_discretisation not in (None, discretisation) else None
-        method = (f"digital controller ({discretisation}" + (f", σ {sd}" if sd else "")
+        dd = (f", DOB {'held-command' if dob_discretisation == 'held' else 'emulation'}"
+              if "dob" in scheme else "")
+        method = (f"digital controller ({discretisation}" + (f", σ {sd}" if sd else "") + dd
                   + f" at Ts = {Ts:g} s), plant exact on h = {hh:g} s")
         Tsr = float(Ts)
         R = ref(t)
