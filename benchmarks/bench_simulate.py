@@ -32,8 +32,11 @@ def timed(fn, repeat):
 
 
 def clear_caches():
-    for f in (sim.controller_system, sim.closed_loop_system, sim._continuous_model, sim._dob_cached):
-        f.cache_clear()
+    if hasattr(eh, "clear_caches"):          # the package's one cache policy
+        eh.clear_caches()
+    else:                                    # versions before it (to compare the benchmark across versions)
+        for f in (sim.controller_system, sim.closed_loop_system, sim._continuous_model, sim._dob_cached):
+            f.cache_clear()
 
 
 def python_control_pid(t_final=2.0, n_eval=2001):

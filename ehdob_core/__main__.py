@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 import time
 
+from .checks import check
+from .options import SimOptions
 from .params import PAPER
 from .simulate import SCHEMES, SimulationDiverged
 from . import reproduce as rp
@@ -128,10 +130,9 @@ def _validate(parser, a):
     if a.fig4 == "chattering" and a.fig4_Ts > a.t_final:
         err(f"argument --fig4-Ts: {a.fig4_Ts:g} s is longer than --t-final {a.t_final:g} s")
     if a.fig4 == "chattering":
-        tc = rp.critical_sample_time("dob+gsmc")
-        if a.fig4_Ts >= tc:
-            err(f"argument --fig4-Ts: {a.fig4_Ts:g} s is too long for the paper's DOB+GSMC gains "
-                f"(stable for Ts < {tc:.4g} s)")
+        refused = check("dob+gsmc", PAPER, SimOptions.from_kwargs(t_final=a.t_final, Ts=a.fig4_Ts)).errors
+        if refused:
+            err(f"argument --fig4-Ts: {a.fig4_Ts:g} s is refused for the paper's DOB+GSMC gains: {refused[0]}")
     out = Path(a.out)
     for parent in (out, *out.parents):
         if parent.exists() and not parent.is_dir():
@@ -154,6 +155,12 @@ def reproduce(a) -> int:
     if a.switch == "sat":
         opts["phi"] = a.phi if a.phi is not None else rp.deadbeat_phi(a.Ts if a.Ts is not None else a.fig4_Ts)
         say(f"boundary layer phi = {opts['phi']:.4g}")
+    for sc in a.schemes:        # refuse before simulating anything, with the checks' own words
+        refused = check(sc, PAPER, SimOptions.from_kwargs(t_final=a.t_final, **opts)).errors
+        if refused:
+            opt = "--Ts" if a.Ts is not None and refused[0].topic == "sampling" else "--schemes/--switch/--phi"
+            print(f"{PROG} reproduce: error: argument {opt}: {sc}: {refused[0]}", file=sys.stderr)
+            return 2
     try:
         results = rp.run_paper_scenario(a.t_final, a.schemes, progress=say, **opts)
     except (ValueError, SimulationDiverged) as exc:

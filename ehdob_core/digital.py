@@ -1,30 +1,29 @@
-"""Digital (sampled) controllers: other discretisations, stability, runs that may blow up.
+"""Digital controllers in chapter 06's words: runs that may blow up, and a chattering measure.
 
-The package's digital controller (``eh.simulate(..., Ts=...)``) discretises
-the whole controller block with :func:`control.sample_system`; by default
-with a zero-order hold, but any of :data:`METHODS` — ``"zoh"``, ``"foh"``,
-``"tustin"`` (= ``"bilinear"``, the trapezoid rule), ``"euler"`` (forward
-Euler), ``"backward_diff"`` — can be chosen, and the GSMC's
-switching-function integral σ = c(A_n − b_n k)∫x_e (Eq. (9)) can be
-discretised by its own rule (``sigma_method``; see
-:func:`ehdob_core.simulate.sampled_controller`).  This module gives those
-options the short names chapter 06 uses, adds the sampled loop as a
-python-control object, a simulation-only search for the critical sample
-time (runs with the stability pre-check off that are allowed to blow up),
-a chattering measure and the critical boundary-layer width of a digital loop.
+The digital controller itself, its sampled loop and their stability live in
+:mod:`ehdob_core.sampled` (keywords ``discretisation``,
+``sigma_discretisation``, ``dob_discretisation``).  This module adds what
+only simulation can tell — :func:`simulate_sampled` with the pre-check off
+and divergence allowed, :func:`diverges`, a simulation-only search for the
+critical sample time, :func:`chattering_amplitude` — and keeps the short
+names chapter 06 uses, as thin aliases that call :mod:`ehdob_core.sampled`
+with ``method`` for ``discretisation`` and ``sigma_method`` for
+``sigma_discretisation``:
+:func:`sampled_controller`, :func:`sampled_loop`, :func:`spectral_radius`,
+:func:`critical_sample_time`, :func:`in_layer_spectral_radius`,
+:func:`critical_boundary_layer`.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
+import scipy.optimize
 import control as ct
 
+from . import sampled
+from .options import DIGITAL_DEFAULTS, DISCRETISATIONS, check_keywords
 from .params import PAPER, PaperParams
-from .plant import LOAD_MODELS, plant_ss
-from .simulate import _EX_INPUTS, _OUTPUTS   # the loop's signal names, shared with the simulator
-from .simulate import (DISCRETISATIONS, SCHEMES, SimResult, critical_sample_time as _critical_sample_time,
-                       sampled_controller as _sampled_controller, sampled_spectral_radius, simulate)
+from .results import SimResult
+from .simulate import simulate
 
 __all__ = ["METHODS", "sampled_controller", "sampled_loop", "spectral_radius", "critical_sample_time",
            "simulate_sampled", "diverges", "critical_sample_time_by_simulation", "chattering_amplitude",
@@ -33,75 +32,70 @@ __all__ = ["METHODS", "sampled_controller", "sampled_loop", "spectral_radius", "
 #: Discretisations accepted (those of :func:`control.sample_system` that give a causal controller).
 METHODS = DISCRETISATIONS
 
+_DOB = DIGITAL_DEFAULTS["dob_discretisation"]
+_LOOP_KEYWORDS = ("params", "load", "derivative", "N", "dob_discretisation", "measurement", "omega_f",
+                  "observer_poles")
 
 
-def _check_scheme(scheme):
-    if scheme not in SCHEMES:
-        raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
+def _keywords(where, method, sigma_method, kw) -> dict:
+    """The keywords of :mod:`ehdob_core.sampled` for this module's ``method`` / ``sigma_method``."""
+    check_keywords(where, kw, _LOOP_KEYWORDS)
+    return dict(kw, discretisation=method, sigma_discretisation=sigma_method)
 
 
 def sampled_controller(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: str | None = None,
-                       params: PaperParams = PAPER, derivative: str = "velocity",
-                       N: float = 1000.0, dob_discretisation: str = "held") -> ct.StateSpace:
-    """The controller of ``scheme`` sampled at ``Ts`` (:func:`ehdob_core.simulate.sampled_controller`).
+                       params: PaperParams = PAPER, derivative: str = "velocity", N: float = 1000.0,
+                       dob_discretisation: str = _DOB) -> ct.StateSpace:
+    """:func:`ehdob_core.sampled.sampled_controller` with ``method`` and ``sigma_method``.
 
-    Parameters
-    ----------
-    method : str
-        Discretisation of the controller (one of :data:`METHODS`).
-    sigma_method : str, optional
-        Discretisation of the switching-function integral σ alone (GSMC
-        schemes); default ``method``.  ``"euler"`` is the left Riemann sum
-        σ_{k+1} = σ_k + Ts·g·x_e,k (identical to ``"zoh"``), ``"tustin"`` the
-        trapezoid σ_{k+1} = σ_k + Ts·g·(x_e,k + x_e,k+1)/2.
-    dob_discretisation : {"held", "emulation"}
-        The digital DOB sees the held command it applied (default) or is the
-        discretised continuous DOB loop (:func:`ehdob_core.simulate.sampled_controller`).
+    ``sigma_method`` discretises the switching-function integral σ alone:
+    ``"euler"`` is the left Riemann sum σ_{k+1} = σ_k + Ts·g·x_e,k (identical
+    to ``"zoh"``), ``"tustin"`` the trapezoid σ_{k+1} = σ_k + Ts·g·(x_e,k + x_e,k+1)/2.
     """
-    _check_scheme(scheme)
-    return _sampled_controller(scheme, Ts, params, derivative, N, method, sigma_method, dob_discretisation)
+    return sampled.sampled_controller(scheme, Ts, params, derivative, N, method, sigma_method, dob_discretisation)
 
 
 def sampled_loop(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: str | None = None,
-                 params: PaperParams = PAPER, load: str = "paper", derivative: str = "velocity",
-                 N: float = 1000.0, dob_discretisation: str = "held") -> ct.StateSpace:
-    """The sampled closed loop: plant + loads (ZOH at ``Ts``) and :func:`sampled_controller`.
-
-    Inputs ``yd, yd1, yd2, yd3, s0, w, fric`` (the switch value and the
-    Coulomb sign are inputs, i.e. frozen: this is the linear part of the
-    loop); outputs ``y, ydot, yddot, u, v, d, d_hat, s``.  The first three
-    states are the plant's [y, ẏ, ÿ].
-    """
-    if load not in LOAD_MODELS:
-        raise ValueError(f"load must be one of {sorted(LOAD_MODELS)}, got {load!r}")
-    ctrl = sampled_controller(scheme, Ts, method, sigma_method=sigma_method, params=params,
-                              derivative=derivative, N=N, dob_discretisation=dob_discretisation)
-    plant = ct.sample_system(plant_ss(params, load), Ts, method="zoh")
-    return ct.interconnect([plant, ctrl], inplist=_EX_INPUTS + ["w", "fric"], outlist=_OUTPUTS,
-                           inputs=_EX_INPUTS + ["w", "fric"], outputs=_OUTPUTS, name=f"{ctrl.name} loop")
+                 **kw) -> ct.StateSpace:
+    """:func:`ehdob_core.sampled.sampled_loop` with ``method`` and ``sigma_method``."""
+    return sampled.sampled_loop(scheme, Ts, **_keywords("sampled_loop()", method, sigma_method, kw))
 
 
 def spectral_radius(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: str | None = None,
-                    params: PaperParams = PAPER, load: str = "paper", derivative: str = "velocity",
-                    N: float = 1000.0, dob_discretisation: str = "held") -> float:
-    """Spectral radius of the sampled loop without σ (:func:`ehdob_core.sampled_spectral_radius`).
+                    **kw) -> float:
+    """:func:`ehdob_core.sampled.sampled_spectral_radius` with ``method`` and ``sigma_method``.
 
     σ only enters s, which only enters through the switch value — an input
     of the linear loop — so the loop is stable for small perturbations iff
     this is < 1.
     """
-    _check_scheme(scheme)
-    return sampled_spectral_radius(scheme, Ts, params, load, derivative, N, discretisation=method,
-                                   sigma_discretisation=sigma_method, dob_discretisation=dob_discretisation)
+    return sampled.sampled_spectral_radius(scheme, Ts, **_keywords("spectral_radius()", method, sigma_method, kw))
 
 
 def critical_sample_time(scheme: str, method: str = "zoh", *, sigma_method: str | None = None,
-                         params: PaperParams = PAPER, load: str = "paper", lo: float = 1e-7, hi: float = 0.1,
-                         rtol: float = 1e-4, **kw) -> float:
-    """Longest stable Ts for a discretisation (:func:`ehdob_core.critical_sample_time`)."""
-    _check_scheme(scheme)
-    return _critical_sample_time(scheme, params, load, lo=lo, hi=hi, rtol=rtol, discretisation=method,
-                                 sigma_discretisation=sigma_method, **kw)
+                         lo: float = 1e-7, hi: float = 0.1, rtol: float = 1e-4, **kw) -> float:
+    """:func:`ehdob_core.sampled.critical_sample_time` with ``method`` and ``sigma_method``."""
+    return sampled.critical_sample_time(scheme, lo=lo, hi=hi, rtol=rtol,
+                                        **_keywords("critical_sample_time()", method, sigma_method, kw))
+
+
+def in_layer_spectral_radius(scheme: str, Ts: float, phi: float, method: str = "zoh", *,
+                             sigma_method: str | None = None, **kw) -> float:
+    """:func:`ehdob_core.sampled.in_layer_spectral_radius` with ``method`` and ``sigma_method``."""
+    return sampled.in_layer_spectral_radius(scheme, Ts, phi,
+                                            **_keywords("in_layer_spectral_radius()", method, sigma_method, kw))
+
+
+def critical_boundary_layer(scheme: str, Ts: float, method: str = "zoh", *, sigma_method: str | None = None,
+                            lo: float = 1e-6, hi: float = 1e6, rtol: float = 1e-4, **kw) -> float:
+    """:func:`ehdob_core.sampled.critical_boundary_layer` with ``method`` and ``sigma_method``.
+
+    A first-order estimate is φ ≈ c·b_n·q·Ts/2: per sample w = s/φ changes s
+    by about −c·b_n·q·Ts·s/φ, a forward-Euler step that overshoots zero by
+    more than s itself when that factor exceeds 2.
+    """
+    return sampled.critical_boundary_layer(scheme, Ts, lo=lo, hi=hi, rtol=rtol,
+                                           **_keywords("critical_boundary_layer()", method, sigma_method, kw))
 
 
 def simulate_sampled(scheme: str, Ts: float, t_final: float = 2.0, *, method: str = "zoh",
@@ -112,10 +106,8 @@ def simulate_sampled(scheme: str, Ts: float, t_final: float = 2.0, *, method: st
     ``check_stability=False`` skips the spectral-radius pre-check and
     ``allow_divergence=True`` returns a run that blows up, cut at that
     instant (NaN afterwards), with ``options["diverged_at"]`` its time.
+    ``**kw``: the other keywords of :func:`ehdob_core.simulate`.
     """
-    if switch := kw.get("switch"):
-        if switch not in ("sgn", "sat"):
-            raise ValueError(f"switch must be 'sgn' or 'sat' for a digital controller, got {switch!r}")
     return simulate(scheme, t_final, Ts=Ts, discretisation=method, sigma_discretisation=sigma_method,
                     check_stability=check_stability, allow_divergence=allow_divergence, **kw)
 
@@ -128,23 +120,24 @@ def diverges(scheme: str, Ts: float, t_final: float = 2.0, **kw) -> bool:
 
 def critical_sample_time_by_simulation(scheme: str, lo: float, hi: float, *, rtol: float = 1e-3,
                                        t_final: float = 2.0, **kw) -> float:
-    """Longest Ts whose simulated run does not blow up within ``t_final`` (bisection between lo and hi).
+    """The Ts between ``lo`` and ``hi`` above which the simulated run blows up within ``t_final``.
 
     Needs ``lo`` not to diverge and ``hi`` to diverge (ValueError otherwise);
-    returns the largest Ts found that does not diverge, to the relative
-    resolution ``rtol``.  This uses nothing of the eigenvalue analysis.
+    :func:`scipy.optimize.bisect` on log Ts (the outcome is yes/no, so a
+    bisection is the root finder that fits) locates the boundary to the
+    relative resolution ``rtol``.  This uses nothing of the eigenvalue analysis.
     """
-    if diverges(scheme, lo, t_final, **kw):
+    a, b = float(np.log(lo)), float(np.log(hi))
+    ends = {a: diverges(scheme, lo, t_final, **kw), b: diverges(scheme, hi, t_final, **kw)}
+    if ends[a]:
         raise ValueError(f"{scheme} already diverges at lo = {lo:g} s")
-    if not diverges(scheme, hi, t_final, **kw):
+    if not ends[b]:
         raise ValueError(f"{scheme} does not diverge at hi = {hi:g} s within {t_final:g} s: raise hi or t_final")
-    while hi - lo > rtol * lo:
-        mid = math.sqrt(lo * hi)
-        if diverges(scheme, mid, t_final, **kw):
-            hi = mid
-        else:
-            lo = mid
-    return lo
+
+    def sign(log_ts):       # +1: diverges (the two ends are known already)
+        out = ends[log_ts] if log_ts in ends else diverges(scheme, float(np.exp(log_ts)), t_final, **kw)
+        return 1.0 if out else -1.0
+    return float(np.exp(scipy.optimize.bisect(sign, a, b, xtol=rtol)))
 
 
 def chattering_amplitude(res: SimResult, t0: float | None = None, t1: float | None = None,
@@ -161,7 +154,7 @@ def chattering_amplitude(res: SimResult, t0: float | None = None, t1: float | No
     dt = float(np.median(np.diff(res.t)))
     if res.Ts is not None:
         dt = res.Ts
-        keep = slice(None, None, int(round(res.Ts / res.h)))     # one value per sample
+        keep = slice(None, None, max(1, int(round(res.Ts / res.output_step))))     # one value per sample
         x, tt = x[keep], res.t[keep]
     else:
         tt = res.t
@@ -174,47 +167,3 @@ def chattering_amplitude(res: SimResult, t0: float | None = None, t1: float | No
     t1 = tt[-1] if t1 is None else t1
     m = (tt >= t0 + window) & (tt <= t1 - window) if t1 - t0 > 3 * window else (tt >= t0) & (tt <= t1)
     return float(np.sqrt(np.mean((x[m] - avg[m]) ** 2)))
-
-
-# ---------------------------------------------------------------------------
-# a boundary layer in a digital loop
-# ---------------------------------------------------------------------------
-def in_layer_spectral_radius(scheme: str, Ts: float, phi: float, method: str = "zoh", **kw) -> float:
-    """Spectral radius of the sampled loop *inside* the boundary layer, where w = s/φ is linear.
-
-    Unlike :func:`spectral_radius` this keeps σ: s (hence σ) now feeds back.
-    If it is ≥ 1, a trajectory cannot stay in the layer |s| < φ: the
-    saturation then acts as the relay it was meant to smooth.
-    """
-    if isinstance(phi, bool) or not np.isscalar(phi) or not np.isfinite(phi) or phi <= 0:
-        raise ValueError(f"phi (boundary-layer width) must be finite and > 0, got {phi!r}")
-    if "gsmc" not in scheme:
-        raise ValueError(f"scheme {scheme!r} has no switching function; use a GSMC scheme")
-    loop = sampled_loop(scheme, Ts, method, **kw)
-    iw, i_s = list(loop.input_labels).index("w"), list(loop.output_labels).index("s")
-    if loop.D[i_s, iw] != 0:
-        raise ValueError("the sampled s depends on w directly (algebraic loop)")
-    A = loop.A + np.outer(loop.B[:, iw], loop.C[i_s]) / phi
-    return float(np.max(np.abs(np.linalg.eigvals(A))))
-
-
-def critical_boundary_layer(scheme: str, Ts: float, method: str = "zoh", *, lo: float = 1e-6,
-                            hi: float = 1e6, rtol: float = 1e-4, **kw) -> float:
-    """Smallest φ whose in-layer sampled loop is stable (geometric bisection on φ).
-
-    Assumes the in-layer loop is unstable at ``lo`` and stable at ``hi``
-    (ValueError otherwise).  A first-order estimate is φ ≈ c·b_n·q·Ts/2: per
-    sample w = s/φ changes s by about −c·b_n·q·Ts·s/φ, a forward-Euler step
-    that overshoots zero by more than s itself when that factor exceeds 2.
-    """
-    if in_layer_spectral_radius(scheme, Ts, lo, method, **kw) < 1:
-        raise ValueError(f"the in-layer loop is already stable at phi = {lo:g}")
-    if in_layer_spectral_radius(scheme, Ts, hi, method, **kw) >= 1:
-        raise ValueError(f"the in-layer loop is still unstable at phi = {hi:g}")
-    while hi - lo > rtol * lo:
-        mid = math.sqrt(lo * hi)
-        if in_layer_spectral_radius(scheme, Ts, mid, method, **kw) < 1:
-            hi = mid
-        else:
-            lo = mid
-    return hi

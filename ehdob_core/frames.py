@@ -26,19 +26,19 @@ import io
 import itertools
 import json
 import math
-import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
-import numpy as np
 import PIL.Image
 from matplotlib.figure import Figure
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
+from . import schemes
+from .blas import single_blas_thread
+from .errors import check_keywords
 from .params import PAPER, PaperParams
-from .simulate import SimulationDiverged, simulate
-from .widgets import (DASHBOARD_H, K_PRESETS, SCHEME_COLORS, SCHEME_LABELS, _nice_limits, _relevant_params,
-                      decimate_minmax, resolve_k, run_metrics, safety_problems, single_blas_thread)
+from .plotting import SCHEME_COLORS, SCHEME_LABELS, decimate_minmax, nice_limits
+from .tuning import DASHBOARD_H, K_PRESETS, relevant_params, resolve_k, run_metrics, try_simulate
 
 __all__ = ["DEFAULT_GRID", "AXIS_INFO", "FrameSet", "compute_frames", "frame_simulate_kwargs",
            "PAGE_BUDGET_BYTES"]
@@ -96,6 +96,7 @@ class FrameSet:
 
     def index_of(self, **settings) -> int:
         """Flat index of the frame at the given grid values (every axis must be given)."""
+        check_keywords("FrameSet.index_of()", settings, self.axes, "grid axis")
         idx = 0
         for name, values in self.axes.items():
             if name not in settings:
@@ -232,24 +233,16 @@ def _text(scheme, compare, m, cm, problems, h) -> str:
     lines = [f"{SCHEME_LABELS[scheme]}: RMS e = {m['rms_e']:.3f} deg, max |e| = {m['max_e']:.3f} deg, "
              f"RMS e (2nd half) = {m['rms_e_late']:.3f} deg", second]
     if cm is not None:
-        same = "same τ" if "gsmc" not in compare else "same settings"
+        same = "same settings" if schemes.get(compare).has_switching_function else "same τ"
         lines.append(f"{SCHEME_LABELS[compare]} ({same}): RMS e = {cm['rms_e']:.3f} deg, "
                      f"max |e| = {cm['max_e']:.3f} deg")
     return "\n".join(lines)
 
 
 def _safe_run(scheme, kw):
-    problems = safety_problems(scheme, kw["params"])
-    if problems:
-        return None, problems
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return simulate(scheme, **kw), []
-    except SimulationDiverged as ex:
-        return None, [f"the simulation diverged: {ex}"]
-    except (ValueError, np.linalg.LinAlgError) as ex:
-        return None, [f"rejected by the simulator: {ex}"]
+    """(result, problems) of :func:`ehdob_core.tuning.try_simulate` (the sufficient tests refuse)."""
+    entry = try_simulate(scheme, kw)
+    return entry["result"], entry["problems"]
 
 
 def compute_frames(grid=None, *, scheme: str = "dob+gsmc", compare: str | None = "pid+dob",
@@ -262,7 +255,7 @@ def compute_frames(grid=None, *, scheme: str = "dob+gsmc", compare: str | None =
     ----------
     grid : mapping name → sequence, optional
         Grid axes in slider order; names are ``k_preset`` (keys of
-        :data:`ehdob_core.widgets.K_PRESETS`) or :class:`~ehdob_core.PaperParams`
+        :data:`ehdob_core.tuning.K_PRESETS`) or :class:`~ehdob_core.PaperParams`
         fields (``tau``, ``q``, ...).  Default :data:`DEFAULT_GRID`.
     scheme, compare : str
         The scheme of the frames and a comparison scheme drawn grey-dashed in
@@ -279,7 +272,7 @@ def compute_frames(grid=None, *, scheme: str = "dob+gsmc", compare: str | None =
     -------
     FrameSet
         ``frames[i]`` is a dict with ``index`` (grid indices), ``settings``,
-        ``ok``, ``problems``, ``metrics`` (:func:`ehdob_core.widgets.run_metrics`
+        ``ok``, ``problems``, ``metrics`` (:func:`ehdob_core.tuning.run_metrics`
         of ``scheme``), ``compare_metrics``, ``label``, ``text`` (metrics as
         text), ``arrays`` (decimated traces) and ``png`` (bytes or None).
     """
@@ -304,8 +297,8 @@ def _compute_frames(grid, *, scheme, compare, params, h, t_final, switch, phi, r
         res, problems = _safe_run(scheme, kw)
         cres = cm = None
         if compare is not None:
-            ckw = dict(kw, params=_relevant_params(compare, kw["params"], params))
-            if "gsmc" not in compare:
+            ckw = dict(kw, params=relevant_params(compare, kw["params"], params))
+            if not schemes.get(compare).has_switching_function:
                 ckw.update(switch="sgn", phi=None)
             ckey = tuple(sorted(ckw.items()))       # only what the comparison scheme depends on
             if ckey not in cmp_cache:
@@ -361,8 +354,8 @@ def _render_all(fs: FrameSet, *, dpi, figsize, colors):
     dynamic = [l_e, l_v, l_cmp, msg]
     canvas = fig.canvas
     for key, frames in groups.items():
-        lim_e = _nice_limits([f["arrays"][n][1] for f in frames for n in ("e", "e_cmp") if n in f["arrays"]])
-        lim_v = _nice_limits([f["arrays"]["v"][1] for f in frames if "v" in f["arrays"]])
+        lim_e = nice_limits([f["arrays"][n][1] for f in frames for n in ("e", "e_cmp") if n in f["arrays"]])
+        lim_v = nice_limits([f["arrays"]["v"][1] for f in frames if "v" in f["arrays"]])
         ax_e.set_ylim(*lim_e)
         ax_v.set_ylim(*lim_v)
         # the axes, ticks and labels are the same for the whole group: draw them once and

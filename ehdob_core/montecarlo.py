@@ -18,10 +18,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import schemes as _schemes
 from .params import PAPER, PaperParams
 from .dob import q_filter, small_gain_margin
 from .plant import actual_plant_tf, nominal_plant_tf
-from .simulate import SCHEMES, SimulationDiverged, simulate, single_blas_thread
+from .simulate import SimulationDiverged, simulate, single_blas_thread
 
 __all__ = ["UNCERTAIN", "DEFAULT_SPREAD", "OK", "UNSTABLE", "DIVERGED", "STATUS_NAMES", "draw_factors",
            "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult", "run_monte_carlo"]
@@ -109,12 +110,15 @@ def outer_small_gain(params: PaperParams, scheme: str, n_freq: int = 4000) -> fl
     is the same number with C = 0, the DOB's inner loop alone.  The Coulomb
     friction (an input) and the tiny linear loads are left out.
     """
-    if scheme not in ("pid+dob", "dob+gsmc"):
-        raise ValueError(f"outer_small_gain needs a scheme with a DOB ('pid+dob' or 'dob+gsmc'), got {scheme!r}")
+    sch = _schemes.get(scheme)
+    if not sch.has_dob:
+        with_dob = [n for n, s in _schemes.REGISTRY.items() if s.has_dob]
+        raise ValueError(f"outer_small_gain needs a scheme with a DOB ({' or '.join(map(repr, with_dob))}), "
+                         f"got {scheme!r}")
     w = np.logspace(-2, 6, n_freq)
     jw = 1j * w
     Q, Gp, Gn = (np.squeeze(G(jw)) for G in (q_filter(params.tau), actual_plant_tf(params), nominal_plant_tf(params)))
-    if scheme == "pid+dob":
+    if sch.outer == "pid":
         C = params.k_p + params.k_i / jw + params.k_d * jw
     else:
         k1, k2, k3 = params.k
@@ -203,8 +207,7 @@ def run_monte_carlo(schemes, plants, *, t_final: float = 2.0, window: tuple = (0
     """
     schemes = (schemes,) if isinstance(schemes, str) else tuple(schemes)
     for s in schemes:
-        if s not in SCHEMES:
-            raise ValueError(f"scheme must be one of {SCHEMES}, got {s!r}")
+        _schemes.check_scheme(s)
     plants = list(plants)
     if not plants or not all(isinstance(p, PaperParams) for p in plants):
         raise ValueError("plants must be a non-empty sequence of PaperParams (see draw_plants)")
@@ -224,7 +227,8 @@ def run_monte_carlo(schemes, plants, *, t_final: float = 2.0, window: tuple = (0
         for s in schemes:          # bad options fail here, loudly, not as n "unstable" runs
             simulate(s, t_final, params=nominal, **sim_kw)
         sg = np.array([small_gain_margin(p) for p in plants])
-        sgo = np.array([[outer_small_gain(p, s) if "dob" in s else np.nan for p in plants] for s in schemes])
+        sgo = np.array([[outer_small_gain(p, s) if _schemes.get(s).has_dob else np.nan for p in plants]
+                        for s in schemes])
         bar = tqdm(total=ns * n, desc=desc, disable=not progress) if tqdm else None
         for i, s in enumerate(schemes):
             for j, p in enumerate(plants):

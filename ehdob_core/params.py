@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from .errors import check_keywords
+
 __all__ = ["PaperParams", "PAPER", "CONVENTIONS", "parameter_table", "SYMBOLS"]
 
 
@@ -111,13 +113,14 @@ class PaperParams:
 
         Raises
         ------
+        TypeError
+            If a name is not a parameter (:class:`~ehdob_core.errors.UnknownKeywordError`,
+            also a ValueError; the message suggests the closest names and lists
+            the valid ones).
         ValueError
-            If a name is not a parameter (the message lists the valid ones) or
-            a value breaks a rule.
+            If a value breaks a rule.
         """
-        unknown = sorted(set(overrides) - set(SYMBOLS))
-        if unknown:
-            raise ValueError(f"unknown parameter name(s) {unknown}; valid names: {', '.join(SYMBOLS)}")
+        check_keywords("PaperParams.replace()", overrides, SYMBOLS, "parameter name")
         return dataclasses.replace(self, **overrides)
 
     def as_dict(self) -> dict:

@@ -35,20 +35,21 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 import scipy.linalg
-import control as ct
 from matplotlib.figure import Figure
 
-from .params import PAPER, PaperParams
-from .plant import plant_ss
-from .reference import SineReference
 from . import gsmc as _gsmc
-from .simulate import SCHEMES, SimResult, controller_system
+from . import schemes as _schemes
+from .cache import register
+from .params import PAPER, PaperParams
+from .plotting import SCHEME_LABELS, decimate_minmax
+from .reference import SineReference
+from .simulate import SCHEMES, SimResult
 from .simulate import simulate as _pkg_simulate
 from .simulate import critical_sample_time, sampled_poles, sampled_spectral_radius   # re-exported
 
 __all__ = [
     "PAPER_SCHEMES", "PAPER_WINDOWS", "LABELS", "DEFAULT_TS", "TABLE_COLUMNS",
-    "simulate", "clear_cache", "sampled_poles", "sampled_spectral_radius", "critical_sample_time",
+    "cached_run", "simulate", "clear_cache", "sampled_poles", "sampled_spectral_radius", "critical_sample_time",
     "matched_x0", "initial_error", "default_windows", "run_paper_scenario",
     "error_table", "table_markdown", "table_csv", "read_table_csv", "Table", "markdown_table_html",
     "scenario_facts", "sliding_prediction", "theorem1_margin", "verdict", "ranking_holds",
@@ -58,13 +59,12 @@ __all__ = [
     "figure2", "figure3", "figure4", "write_outputs", "HEADLINE_T_FINAL", "HEADLINE_DIGITAL", "headline_numbers",
 ]
 
-#: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order.
-PAPER_SCHEMES = ("pid", "pid+dob", "dob+gsmc")
+#: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order (from the registry).
+PAPER_SCHEMES = _schemes.PAPER_SCHEMES
 #: Time windows of the table: the paper's 2-s run, its second half, and steady state.
 PAPER_WINDOWS = ((0.0, 2.0), (1.0, 2.0), (8.0, 10.0))
-#: Display names.
-LABELS = {"pid": "PID", "pid+dob": "PID+DOB", "gsmc": "GSMC", "dob+gsmc": "DOB+GSMC"}
-_COLORS = {"pid": "tab:orange", "pid+dob": "tab:green", "gsmc": "tab:purple", "dob+gsmc": "tab:blue"}
+#: Display names (the registry's, :data:`ehdob_core.plotting.SCHEME_LABELS`).
+LABELS = SCHEME_LABELS
 #: Default sample time of the digital controllers of Figure 4 and of the
 #: "digital sgn" variant, s (20 kHz).  The paper's k puts a sliding pole at
 #: ≈ −18000 rad/s, so the sampled DOB+GSMC loop is stable only for Ts below
@@ -101,8 +101,11 @@ _CACHE_MAX = 32
 
 
 def clear_cache() -> None:
-    """Forget the memoised runs of :func:`simulate`."""
+    """Forget the memoised runs of :func:`cached_run` (:func:`ehdob_core.clear_caches` does it too)."""
     _CACHE.clear()
+
+
+register(clear_cache)
 
 
 @contextlib.contextmanager
@@ -112,12 +115,14 @@ def _quiet_control():
         yield
 
 
-def simulate(scheme: str, t_final: float = 10.0, *, memo: bool = True, **kw) -> SimResult:
+def cached_run(scheme: str, t_final: float = 2.0, *, memo: bool = True, **kw) -> SimResult:
     """:func:`ehdob_core.simulate` with memoisation (same arguments → the same result object).
 
     Runs are kept for the life of the process (at most a few dozen; see
-    :func:`clear_cache`); arguments that cannot be hashed, or ``memo=False``,
-    bypass the memo (for scans whose runs are only summarised).
+    :func:`clear_cache`; their arrays are read-only); arguments that cannot be
+    hashed, or ``memo=False``, bypass the memo (for scans whose runs are only
+    summarised).  The one memo of runs in the package: the paper's scenario
+    is simulated once for the chapter, the table, the figures and the CLI.
     """
     if not memo:
         with _quiet_control():
@@ -136,6 +141,11 @@ def simulate(scheme: str, t_final: float = 10.0, *, memo: bool = True, **kw) -> 
             _CACHE.pop(next(iter(_CACHE)))
         _CACHE[key] = res
     return res
+
+
+#: The name of earlier versions (notebook 04 calls it): :func:`cached_run`, the memoised
+#: :func:`ehdob_core.simulate`.
+simulate = cached_run
 
 
 def _reference_state(params: PaperParams = PAPER) -> np.ndarray:
@@ -185,14 +195,11 @@ def _check_windows(windows, t_end=None):
     return tuple(out)
 
 
-def _check_schemes(schemes) -> tuple:
-    if isinstance(schemes, str):
-        schemes = (schemes,)
-    schemes = tuple(schemes)
-    bad = [s for s in schemes if s not in SCHEMES]
-    if bad or not schemes:
-        raise ValueError(f"schemes must be a non-empty subset of {SCHEMES}, got {schemes!r}")
-    return schemes
+def _check_schemes(names) -> tuple:
+    names = (names,) if isinstance(names, str) else tuple(names)
+    if not names or any(n not in _schemes.REGISTRY for n in names):
+        raise ValueError(f"schemes must be a non-empty subset of {SCHEMES}, got {names!r}")
+    return names
 
 
 def run_paper_scenario(t_final: float = 10.0, schemes: Iterable[str] = PAPER_SCHEMES, *,
@@ -221,7 +228,7 @@ def run_paper_scenario(t_final: float = 10.0, schemes: Iterable[str] = PAPER_SCH
     out = {}
     for i, sc in enumerate(schemes, 1):
         t = time.perf_counter()
-        out[sc] = simulate(sc, t_final, **opts)
+        out[sc] = cached_run(sc, t_final, **opts)
         if progress is not None:
             mode = "continuous" if out[sc].Ts is None else f"digital Ts = {out[sc].Ts:g} s"
             progress(f"simulated {LABELS[sc]} ({i}/{len(schemes)}, 0-{t_final:g} s, {mode}) "
@@ -258,7 +265,7 @@ def error_table(results: Mapping[str, SimResult], windows=None) -> list[dict]:
                 scheme=sc, label=LABELS.get(sc, sc), window=_window_label(t0, t1), t0=t0, t1=t1,
                 rms_e=r.rms(t0, t1), max_e=r.max_abs(t0, t1), peak_v=r.max_abs(t0, t1, signal="v"),
                 tv_v=r.total_variation(t0, t1), switching_rate=r.switching_rate(t0, t1),
-                Ts=r.Ts, switch=r.options.get("switch", "") if "gsmc" in sc else "",
+                Ts=r.Ts, switch=r.options.get("switch", "") if _schemes.get(sc).has_switching_function else "",
             ))
     return rows
 
@@ -430,7 +437,7 @@ def theorem1_margin(result: SimResult, t0=None, t1=None) -> dict:
     Returns ``q, sup_d_tilde, sup_d, fraction_above_q`` (share of samples with
     |d̃| > q) and ``holds``.  Without a DOB, d̂ = 0 and d̃ = d.
     """
-    m = result._window(t0, t1)
+    m = result.window_mask(t0, t1)
     d = result.d[m]
     dt = d - (result.d_hat[m] if result.d_hat is not None else 0.0)
     q = result.params.q
@@ -513,7 +520,7 @@ def headline_numbers(results: Mapping[str, SimResult] | None = None, *, ts_rtol:
     digital = {}
     for Ts, schemes in HEADLINE_DIGITAL:
         for sc in schemes:
-            r = simulate(sc, HEADLINE_T_FINAL, Ts=Ts)
+            r = cached_run(sc, HEADLINE_T_FINAL, Ts=Ts)
             digital[f"{sc} Ts={Ts:g}"] = {_window_label(t0, t1): dict(rms=r.rms(t0, t1), max=r.max_abs(t0, t1))
                                           for t0, t1 in PAPER_WINDOWS}
     return dict(t_final=HEADLINE_T_FINAL, windows=[list(w) for w in PAPER_WINDOWS],
@@ -535,8 +542,9 @@ class Variant:
     notes: dict = field(default_factory=dict)   #: numbers that explain the variant
 
 
-#: LQR weights Q = diag(Q11, Q22, Q33), R = 1 that reproduce the paper's k to all printed digits.
-PAPER_LQR_WEIGHTS = (0.1, 0.01, 0.01)
+#: LQR weights Q = diag(Q11, Q22, Q33), R = 1 that reproduce the paper's k to all printed digits
+#: (:data:`ehdob_core.gsmc.PAPER_LQR_Q`).
+PAPER_LQR_WEIGHTS = _gsmc.PAPER_LQR_Q
 
 
 def lqr_scan(weights=(1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6), Q_rest=PAPER_LQR_WEIGHTS[1:],
@@ -552,7 +560,7 @@ def lqr_scan(weights=(1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6), Q_rest=PAPER_LQR
     out = []
     for w in sorted(weights):
         k = tuple(float(x) for x in _gsmc.lqr_gain(params, Q=(w, *Q_rest), R=1.0))
-        r = simulate("dob+gsmc", t_final, params=params, k=k, memo=False, **opts)
+        r = cached_run("dob+gsmc", t_final, params=params, k=k, memo=False, **opts)
         wins = default_windows(float(r.t[-1])) if windows is None else _check_windows(windows, float(r.t[-1]))
         out.append(dict(Q11=float(w), Q_rest=tuple(Q_rest), k=k,
                         poles=np.linalg.eigvals(_gsmc.closed_loop_matrix(params, k)),
@@ -610,11 +618,11 @@ def variants(base: Mapping[str, SimResult] | None = None, t_final: float = 10.0,
 
     x0m = matched_x0(PAPER)
     add("x0 matched", f"x(0) = x_d(0) = [{x0m[0]:g}, {x0m[1]:.4g}, {x0m[2]:g}]",
-        {s: simulate(s, t_final, x0=x0m) for s in PAPER_SCHEMES}, x0=x0m)
+        {s: cached_run(s, t_final, x0=x0m) for s in PAPER_SCHEMES}, x0=x0m)
 
     x0v = (PAPER.x0[0], x0m[1], PAPER.x0[2])
     add("velocity matched", f"x(0) = [{x0v[0]:g}, {x0v[1]:.4g}, {x0v[2]:g}] (the 0.5° offset kept)",
-        {s: simulate(s, t_final, x0=x0v) for s in PAPER_SCHEMES}, x0=x0v)
+        {s: cached_run(s, t_final, x0=x0v) for s in PAPER_SCHEMES}, x0=x0v)
 
     limit = float(base["pid"].max_abs(signal="v")) if v_limit is None else float(v_limit)
     scan_paper = lqr_scan(Q_rest=PAPER_LQR_WEIGHTS[1:], t_final=t_final)
@@ -638,7 +646,7 @@ def variants(base: Mapping[str, SimResult] | None = None, t_final: float = 10.0,
     add("late window", f"the paper runs judged over {late[0][0]:g}-{late[0][1]:g} s only", base, late)
 
     add("digital sgn", f"all controllers digital, ZOH at Ts = {Ts:g} s",
-        {s: simulate(s, t_final, Ts=Ts) for s in PAPER_SCHEMES}, Ts=Ts)
+        {s: cached_run(s, t_final, Ts=Ts) for s in PAPER_SCHEMES}, Ts=Ts)
     return out
 
 
@@ -722,16 +730,16 @@ def chattering(base: SimResult | None = None, t_final: float = 10.0, Ts: float =
                              f"of the DOB+GSMC loop with these gains")
     phi = deadbeat_phi(Ts) if phi is None else float(phi)
     if base is None:
-        base = simulate("dob+gsmc", t_final)
+        base = cached_run("dob+gsmc", t_final)
     t_final = round(float(base.t[-1]), 9)
     out = {"relay": (f"relay sgn(s), continuous (held per step h = {base.h:g} s)", base)}
     t = time.perf_counter()
-    out["eq"] = ("(a) ideal sliding: equivalent control", simulate("dob+gsmc", t_final, switch="eq"))
-    out["digital"] = (f"(b) digital sgn(s), Ts = {Ts:g} s", simulate("dob+gsmc", t_final, Ts=Ts))
+    out["eq"] = ("(a) ideal sliding: equivalent control", cached_run("dob+gsmc", t_final, switch="eq"))
+    out["digital"] = (f"(b) digital sgn(s), Ts = {Ts:g} s", cached_run("dob+gsmc", t_final, Ts=Ts))
     out["sat"] = (f"(c) boundary layer sat(s/φ), φ = {phi:.3g}, Ts = {Ts:g} s",
-                  simulate("dob+gsmc", t_final, Ts=Ts, switch="sat", phi=phi))
+                  cached_run("dob+gsmc", t_final, Ts=Ts, switch="sat", phi=phi))
     for T in extra_Ts:
-        out[f"digital@{T:g}"] = (f"digital sgn(s), Ts = {T:g} s", simulate("dob+gsmc", t_final, Ts=T))
+        out[f"digital@{T:g}"] = (f"digital sgn(s), Ts = {T:g} s", cached_run("dob+gsmc", t_final, Ts=T))
     say(f"simulated DOB+GSMC chattering variants (eq, digital sgn, boundary layer) in "
         f"{time.perf_counter() - t:.2f} s")
     return out
@@ -749,7 +757,7 @@ def chattering_rows(chat: Mapping[str, tuple], window=None) -> list[dict]:
     (t0, t1), = _check_windows([window or (max(0.0, t_end - 2.0), t_end)], t_end)
     rows = []
     for key, (label, r) in chat.items():
-        m = r._window(t0, t1)
+        m = r.window_mask(t0, t1)
         dv = r.v[m] - np.interp(r.t[m], r_eq.t, r_eq.v)
         rows.append(dict(key=key, label=label, window=_window_label(t0, t1),
                          rms_e=r.rms(t0, t1), max_e=r.max_abs(t0, t1), peak_v=r.max_abs(t0, t1, signal="v"),
@@ -770,21 +778,13 @@ def chattering_markdown(rows: list[dict]) -> str:
 # ---------------------------------------------------------------------------
 # figures
 # ---------------------------------------------------------------------------
-def _envelope(t, x, n_bins: int = 2000):
-    """Min/max envelope of x over n_bins time bins (for plotting long runs: same look, fewer points)."""
-    t, x = np.asarray(t), np.asarray(x)
-    if t.size <= 4 * n_bins:
-        return t, x
-    edges = np.linspace(0, t.size, n_bins + 1).astype(int)
-    lo = np.minimum.reduceat(x, edges[:-1])
-    hi = np.maximum.reduceat(x, edges[:-1])
-    tb = t[edges[:-1]]
-    te = t[np.minimum(edges[1:], t.size) - 1]
-    i_lo = np.array([a + np.argmin(x[a:b]) for a, b in zip(edges[:-1], edges[1:])])
-    first_is_min = i_lo <= np.array([a + np.argmax(x[a:b]) for a, b in zip(edges[:-1], edges[1:])])
-    y1 = np.where(first_is_min, lo, hi)
-    y2 = np.where(first_is_min, hi, lo)
-    return np.column_stack([tb, te]).ravel(), np.column_stack([y1, y2]).ravel()
+def _envelope(t, x):
+    """The min/max decimation of :func:`ehdob_core.plotting.decimate_minmax` to 4000 points (long runs)."""
+    return decimate_minmax(t, x, 4000)
+
+
+def _color(scheme) -> str | None:
+    return _schemes.REGISTRY[scheme].color if scheme in _schemes.REGISTRY else None
 
 
 def _span(results) -> float:
@@ -804,7 +804,7 @@ def figure2(results: Mapping[str, SimResult], zoom=(0.0, 2.0)) -> Figure:
         ax.plot(*_envelope(r0.t[m], r0.yd[m]), color="k", lw=2.2, alpha=0.35, label="$y_d$ (reference)")
         for sc, r in results.items():
             m = (r.t >= t0) & (r.t <= t1)
-            ax.plot(*_envelope(r.t[m], r.y[m]), color=_COLORS.get(sc), lw=1.1, label=f"$y$, {LABELS.get(sc, sc)}")
+            ax.plot(*_envelope(r.t[m], r.y[m]), color=_color(sc), lw=1.1, label=f"$y$, {LABELS.get(sc, sc)}")
         ax.set_xlim(t0, t1)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("angle [deg]")
@@ -823,8 +823,8 @@ def figure3(results: Mapping[str, SimResult]) -> Figure:
     fig = Figure(figsize=(9.0, 6.4), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     for sc, r in results.items():
-        ax1.plot(*_envelope(r.t, r.e), color=_COLORS.get(sc), lw=1.0, label=LABELS.get(sc, sc))
-        ax2.semilogy(*_envelope(r.t, np.maximum(np.abs(r.e), 1e-6)), color=_COLORS.get(sc), lw=0.8,
+        ax1.plot(*_envelope(r.t, r.e), color=_color(sc), lw=1.0, label=LABELS.get(sc, sc))
+        ax2.semilogy(*_envelope(r.t, np.maximum(np.abs(r.e), 1e-6)), color=_color(sc), lw=0.8,
                      label=LABELS.get(sc, sc))
     ax1.set_ylabel("e = $y_d - y$ [deg]")
     ax2.set_ylabel("|e| [deg] (log)")
@@ -869,12 +869,12 @@ def figure4(data, zoom=None) -> Figure:
     fig = Figure(figsize=(10.0, 1.0 + 2.1 * len(rows)), layout="constrained")
     axes = fig.subplots(len(rows), 2, squeeze=False, gridspec_kw=dict(width_ratios=(2.2, 1)))
     for (label, r), (axl, axr) in zip(rows, axes):
-        axl.plot(*_envelope(r.t, r.v), lw=0.5, color="tab:blue")
+        axl.plot(*_envelope(r.t, r.v), lw=0.5, color=_color("dob+gsmc"))
         axl.set_xlim(0, t_end)
         axl.set_ylabel("v [V]")
         axl.set_title(label, fontsize=9, loc="left")
         m = (r.t >= zoom[0]) & (r.t <= zoom[1])
-        axr.plot(r.t[m], r.v[m], lw=0.8, color="tab:blue", drawstyle="steps-post")
+        axr.plot(r.t[m], r.v[m], lw=0.8, color=_color("dob+gsmc"), drawstyle="steps-post")
         axr.set_xlim(*zoom)
         axr.set_title(f"zoom {zoom[0]:g}-{zoom[1]:g} s (common scale)", fontsize=9)
         for ax in (axl, axr):

@@ -317,18 +317,8 @@ def order_of_zero_at_origin(expr, var=s) -> int:
 
     Negative values are the order of a pole.  For ``1 − Q`` with ``Q`` of
     Eq. (7) it is 2, because
-    ``1 − Q = τ²s²(τ²s² + 4τs + 6)/(τs + 1)⁴``.
-
-    Parameters
-    ----------
-    expr : sympy.Expr
-        Nonzero rational function of ``var``.
-    var : sympy.Symbol, optional
-        Default :data:`s`.
-
-    Returns
-    -------
-    int
+    ``1 − Q = τ²s²(τ²s² + 4τs + 6)/(τs + 1)⁴``.  ``expr`` and ``var`` as in
+    :func:`high_frequency_gain`; returns an int.
     """
     num, den = _numerator_denominator(expr, var)
     lowest_power = [min(monom[0] for monom in poly.monoms()) for poly in (num, den)]

@@ -1,0 +1,128 @@
+"""The two simulation engines: continuous-time controllers, and digital ones.
+
+Both take a checked :class:`~ehdob_core.checks.Report` (scheme, parameters,
+options, the step to use) and return a :class:`~ehdob_core.results.SimResult`.
+:func:`run_continuous` steps the whole loop exactly on ``h``
+(:func:`ehdob_core.discretise.continuous_model`, :func:`ehdob_core.kernels.run_continuous`);
+:func:`run_sampled` runs the digital controller of :mod:`ehdob_core.sampled`
+at ``Ts`` and the plant exactly on ``h = Ts/M``
+(:func:`ehdob_core.kernels.run_sampled`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import schemes
+from .checks import Report
+from .discretise import continuous_model, sampled_plant
+from .kernels import MODES, run_continuous as _kernel_continuous, run_sampled as _kernel_sampled
+from .model import initial_state
+from .reference import SineReference
+from .results import SimResult, SimulationDiverged
+from .sampled import digital_controller
+
+__all__ = ["run_continuous", "run_sampled", "divergence_limit"]
+
+
+def divergence_limit(params) -> float:
+    """|y| above which a run counts as diverged, deg (10³ times the scale of the scenario)."""
+    return 1e3 * (params.amplitude + float(np.max(np.abs(np.asarray(params.x0, float)))) + 1.0)
+
+
+def _setup(report: Report):
+    """Reference, initial plant state, switch mode, boundary layer, divergence limit and noise draws."""
+    p, o = report.params, report.options
+    ref = SineReference(p.amplitude, p.frequency) if o.reference is None else o.reference
+    mode = MODES[o.switch] if schemes.get(report.scheme).has_switching_function else 0
+    phi = float(o.phi) if mode == 1 else 1.0
+    return ref, np.asarray(p.x0, float), mode, phi, divergence_limit(p), np.random.default_rng(o.seed)
+
+
+def _options_record(report: Report, diverged_at) -> dict:
+    """The run's options as the flat dict of :attr:`SimResult.options` (only the estimator options in use)."""
+    o = report.options
+    c, m = o.controller, o.controller.measurement
+    rec = dict(switch=o.switch, phi=o.phi, load=o.load, derivative=c.derivative, N=c.N, noise_std=o.noise_std,
+               quantization=o.quantization, seed=o.seed, measurement=m.measurement, diverged_at=diverged_at)
+    rec.update(m.kwargs())
+    if o.digital is not None:
+        d = o.digital
+        rec.update(discretisation=d.discretisation, sigma_discretisation=d.sigma_discretisation,
+                   dob_discretisation=d.dob_discretisation)
+    return rec
+
+
+def _diverged(report: Report, status: int, h: float, where: str):
+    """None, or the divergence time (allow_divergence) — else SimulationDiverged naming the likely cause."""
+    if status < 0:
+        return None
+    if not report.options.allow_divergence:
+        raise SimulationDiverged(f"{where}: |y| exceeded {divergence_limit(report.params):g} deg at t = "
+                                 f"{status * h:.4g} s; likely cause: {report.cause()}")
+    return status * h
+
+
+def run_continuous(report: Report) -> SimResult:
+    """Continuous-time controller: exact steps of the closed loop on ``report.h`` (see the module docstring)."""
+    scheme, p, o, h = report.scheme, report.params, report.options, report.h
+    ref, x0, mode, phi, limit, rng = _setup(report)
+    mdl = continuous_model(scheme, p, o.load, o.controller, h, phi if mode == 1 else None)
+    n_steps = int(round(o.t_final / h))
+    t = np.arange(n_steps + 1) * h
+    R = ref(t)
+    z0 = initial_state(scheme, p, x0, o.controller, R[:, 0])
+    s0 = float(np.asarray(p.c) @ (R[:3, 0] - x0))
+    EXT = np.ascontiguousarray(np.vstack([R, np.full(t.size, s0)]).T)
+    noise = o.noise_std * rng.standard_normal(t.size) if o.noise_std > 0 else np.zeros(t.size)
+    D = mdl.sys.D
+    Y, W, status = _kernel_continuous(
+        mdl.Phi, mdl.gw, mdl.gf, mdl.gn, mdl.G0, mdl.G1, mdl.Jf, mdl.Phi_in, mdl.gf_in, mdl.gn_in, mdl.G0_in,
+        mdl.G1_in, mdl.Jf_in, mdl.cs, mdl.ds, mdl.dsn, EXT, noise, float(o.quantization), mdl.sys.C,
+        np.ascontiguousarray(D[:, :5]), D[:, 5].copy(), D[:, 6].copy(), D[:, 7].copy(), z0, mode, phi, limit, h)
+    diverged_at = _diverged(report, status, h, scheme)
+    y, ydot, yddot, u, v, d, d_hat, s = Y.T
+    sch = schemes.get(scheme)
+    method = (f"exact LTI discretisation (expm) on h = {h:g} s: reference first-order hold, switch value "
+              f"held per step ({o.switch}), friction reversals located inside the step")
+    return SimResult(scheme=scheme, t=t, yd=R[0], y=y, ydot=ydot, yddot=yddot, u=u, v=v, d=d,
+                     d_hat=d_hat if sch.has_dob else None, s=s if sch.has_switching_function else None,
+                     w=W if sch.has_switching_function else None, params=p,
+                     options=_options_record(report, diverged_at), method=method, h=h, Ts=None,
+                     problems=tuple(report.warnings), report=report)
+
+
+def run_sampled(report: Report) -> SimResult:
+    """Digital controller at ``Ts``, plant exact on ``h = Ts/M`` (see the module docstring)."""
+    scheme, p, o = report.scheme, report.params, report.options
+    Ts = o.Ts
+    ref, x0, mode, phi, limit, rng = _setup(report)
+    M = max(1, int(math.ceil(Ts / o.step - 1e-9)))
+    hh = Ts / M
+    n_samples = int(round(o.t_final / Ts))
+    cd = digital_controller(scheme, p, o.controller, o.digital)
+    pl = sampled_plant(p, o.load, hh)
+    R = np.ascontiguousarray(ref(np.arange(n_samples) * Ts).T)
+    z0 = initial_state(scheme, p, x0, o.controller, R[0])
+    noise = o.noise_std * rng.standard_normal(n_samples) if o.noise_std > 0 else np.zeros(n_samples)
+    s0 = float(np.asarray(p.c) @ (R[0, :3] - x0))
+    XP, OUT, W, F, status = _kernel_sampled(
+        pl.Phi, pl.gv, pl.gf, pl.Jf, cd.A, cd.B, cd.C, cd.D, cd.C[3].copy(), cd.D[3].copy(), R, noise,
+        float(o.quantization), s0, x0.copy(), z0[3:].copy(), M, mode, phi, limit, hh)
+    diverged_at = _diverged(report, status, hh, f"{scheme} at Ts = {Ts:g} s")
+    t = np.arange(n_samples * M + 1) * hh
+    idx = np.minimum(np.arange(t.size) // M, n_samples - 1)
+    y, ydot, yddot = XP.T
+    u, v, d_hat, s = OUT[idx].T
+    d = pl.sys.C[3] @ XP.T + pl.sys.D[3, 1] * F
+    sch, dig = schemes.get(scheme), o.digital
+    sd = dig.sigma_discretisation if dig.sigma_discretisation not in (None, dig.discretisation) else None
+    dd = (f", DOB {'held-command' if dig.dob_discretisation == 'held' else 'emulation'}" if sch.has_dob else "")
+    method = (f"digital controller ({dig.discretisation}" + (f", σ {sd}" if sd else "") + dd
+              + f" at Ts = {Ts:g} s), plant exact on h = {hh:g} s")
+    return SimResult(scheme=scheme, t=t, yd=ref(t)[0], y=y, ydot=ydot, yddot=yddot, u=u, v=v, d=d,
+                     d_hat=d_hat if sch.has_dob else None, s=s if sch.has_switching_function else None,
+                     w=W[idx] if sch.has_switching_function else None, params=p,
+                     options=_options_record(report, diverged_at), method=method, h=hh, Ts=float(Ts),
+                     problems=tuple(report.warnings), report=report)
