@@ -27,6 +27,7 @@ __all__ = [
     "binomial_q_filter", "q_filter", "relative_degree", "is_proper", "q_gn_inverse",
     "high_frequency_gain", "check_q_properness", "loop_transfer_functions",
     "G_UY", "G_DY", "dob_ss", "dob_rest_state", "dob_steady_motion_state", "small_gain_margin", "tau_robust_range",
+    "friction_residual", "inner_loop_poles",
 ]
 
 
@@ -226,11 +227,12 @@ def small_gain_margin(params: PaperParams = PAPER, n_freq: int = 4000) -> float:
     error Δ if this is < 1 (small-gain theorem).  Δ = G_p/G_n − 1 is proper
     here (G_p, G_n have equal relative degree).
     """
-    Q = q_filter(params.tau)
-    G_p, G_n = actual_plant_tf(params), nominal_plant_tf(params)
-    w = np.logspace(-2, 6, n_freq)
-    jw = 1j * w
-    Qv, Gp, Gn = (np.squeeze(G(jw)) for G in (Q, G_p, G_n))
+    jw = 1j * np.logspace(-2, 6, n_freq)
+    # the three frequency responses by Horner's scheme on the coefficients (what TransferFunction.__call__
+    # computes, without its per-call overhead: this runs on every DOB simulation that asks for it)
+    Qv, Gp, Gn = (np.polyval(num, jw) / np.polyval(den, jw)
+                  for num, den in map(_siso_polys, (q_filter(params.tau), actual_plant_tf(params),
+                                                    nominal_plant_tf(params))))
     return float(np.max(np.abs(Qv * (Gp - Gn) / Gn)))
 
 
@@ -238,3 +240,40 @@ def tau_robust_range(params: PaperParams = PAPER, taus=None) -> tuple[np.ndarray
     """‖Q Δ‖∞ over a grid of τ (default 10⁻⁴…10⁻¹ s) for the small-gain test."""
     taus = np.logspace(-4, -1, 61) if taus is None else np.asarray(taus, float)
     return taus, np.array([small_gain_margin(params.replace(tau=float(t))) for t in taus])
+
+
+def friction_residual(tau: float, t, params: PaperParams = PAPER) -> tuple[np.ndarray, np.ndarray]:
+    """The Coulomb friction along the reference, d, and what the DOB leaves of it, d̃ = (1 − Q) d.
+
+    d = −M_f0 sgn(ẏ_d)/K_t with ẏ_d ∝ cos 2πft (the paper's sine): a square
+    wave.  1 − Q starts in steady state at t = 0, so d̃ shows the response to
+    the jumps only: each passes at its full height 2M_f0/K_t (1 − Q(∞) = 1)
+    and dies out on the time scale of τ with zero area (1 − Q has a double
+    zero at s = 0).  ``t``: a time grid starting at 0, s.  Returns (d, d̃), V.
+    """
+    _check_tau(tau)
+    t = np.asarray(t, float)
+    one_minus_Q = ct.ss(1 - q_filter(tau))
+    d = -params.M_f0 / params.K_t * np.sign(np.cos(2 * np.pi * params.frequency * t))
+    x_ss = -np.linalg.solve(one_minus_Q.A, one_minus_Q.B[:, 0] * d[0])
+    return d, np.asarray(ct.forced_response(one_minus_Q, t, d, X0=x_ss).outputs)
+
+
+def inner_loop_poles(params: PaperParams = PAPER) -> tuple[np.ndarray, np.ndarray]:
+    """Poles of Fig. 1's loop (:func:`loop_transfer_functions`) without the integrator, and the roots of 1 + QΔ.
+
+    The block-by-block loop has the plant's integrator (s = 0, which G_n
+    has too), the roots of the numerator of 1 + QΔ, Δ = G_p/G_n − 1, and the
+    modes that realising Q and QG_n⁻¹ twice adds at −1/τ.  Returns (the
+    loop's other eigenvalues, the roots of num(1 + QΔ)).
+    """
+    guy, _ = loop_transfer_functions(params=params)
+    eig = np.linalg.eigvals(guy.A)
+    i0 = int(np.argmin(np.abs(eig)))
+    if abs(eig[i0]) > 1e-5:
+        raise ValueError(f"expected the plant's integrator among the loop's poles, smallest |λ| = {abs(eig[i0]):.3g}")
+    nq, dq = _siso_polys(q_filter(params.tau))
+    quad = lambda w, xi: np.array([1 / w**2, 2 * xi / w, 1.0])      # noqa: E731  (s²/ω² + 2ξs/ω + 1)
+    n_delta = np.polysub(params.K_a * quad(params.omega_hn, params.xi_hn), params.K_an * quad(params.omega_h, params.xi_h))
+    d_delta = params.K_an * quad(params.omega_h, params.xi_h)
+    return np.delete(eig, i0), np.roots(np.polyadd(np.polymul(dq, d_delta), np.polymul(nq, n_delta)))

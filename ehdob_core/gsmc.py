@@ -26,12 +26,13 @@ import control as ct
 
 from .params import PAPER, PaperParams
 from .plant import companion_matrices
+from .reference import SineReference
 
 __all__ = [
     "SWITCH_MODES", "nominal_state_matrices", "feedforward_gain", "closed_loop_matrix",
     "switching_function", "switch_value", "control_law", "Theorem1Check", "check_theorem1",
     "require_theorem1", "PAPER_LQR_Q", "lqr_gain", "place_gain", "sliding_error_response", "gsmc_ss",
-    "CONTROLLER_INPUTS",
+    "CONTROLLER_INPUTS", "initial_control", "equal_pole_gain",
 ]
 
 #: How sgn(s) of Eq. (10) is realised: the ideal relay, a boundary layer
@@ -243,3 +244,29 @@ def gsmc_ss(params: PaperParams = PAPER) -> ct.StateSpace:
     D[1, 8] = -1.0
     return ct.ss(np.zeros((1, 1)), B, C, D, inputs=CONTROLLER_INPUTS, outputs=["u", "s"],
                  states=["sigma"], name="gsmc")
+
+
+def initial_control(params: PaperParams = PAPER, k=None) -> float:
+    """u(0) of Eq. (10) on the paper's scenario: k x_e(0) + f ẋ_d(0), V.
+
+    s(0) = 0 by construction (Eq. (9)), so sgn(s(0)) = 0, and the DOB starts
+    at rest or in steady motion, d̂(0) = 0: this is also v(0) of DOB+GSMC.
+    x_e(0) = x_d(0) − x(0) with the sine reference of ``params``.
+    """
+    R0 = SineReference(params.amplitude, params.frequency)(np.zeros(1))[:, 0]
+    k = np.asarray(params.k if k is None else k, float)
+    return float(k @ (R0[:3] - np.asarray(params.x0, float)) + feedforward_gain(params) @ R0[1:])
+
+
+def equal_pole_gain(params: PaperParams = PAPER, omega0: float = 100.0) -> np.ndarray:
+    """The k that puts the three sliding poles (Eq. (18)) at −ω₀: (s + ω₀)³, in closed form.
+
+    The characteristic polynomial of A_n − b_n k is
+    s³ + (2ξ_nω_n + K_nω_n²k₃)s² + ω_n²(1 + K_nk₂)s + K_nω_n²k₁, so
+    k = [ω₀³, 3ω₀² − ω_n², 3ω₀ − 2ξ_nω_n]/(K_nω_n²).  (:func:`place_gain` needs
+    distinct poles.)
+    """
+    if not (np.isfinite(omega0) and omega0 > 0):
+        raise ValueError(f"omega0 must be finite and > 0 rad/s, got {omega0!r}")
+    K, w, xi = params.nominal
+    return np.array([omega0**3, 3 * omega0**2 - w**2, 3 * omega0 - 2 * xi * w]) / (K * w**2)

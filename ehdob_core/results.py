@@ -7,10 +7,22 @@ import numpy as np
 
 from .params import PaperParams
 
-__all__ = ["SimResult", "SimulationDiverged", "SIGNALS"]
+__all__ = ["SimResult", "SimulationDiverged", "SIGNALS", "windowed_rms"]
 
 #: The stored signals of a run (arrays of the same length as ``t``; ``d_hat``, ``s``, ``w`` may be None).
 SIGNALS = ("t", "yd", "y", "ydot", "yddot", "u", "v", "d", "d_hat", "s", "w")
+
+
+def windowed_rms(t, x, t0=None, t1=None) -> float:
+    """RMS of the samples ``x`` at times ``t`` over [t0, t1] (time-weighted: trapezoid / span)."""
+    t, x = np.asarray(t, float), np.asarray(x)
+    t0 = t[0] if t0 is None else t0
+    t1 = t[-1] if t1 is None else t1
+    m = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+    x, t = x[m], t[m]
+    if t.size < 2:
+        return float(abs(x[0])) if x.size else float("nan")
+    return float(np.sqrt(np.trapezoid(x**2, t) / (t[-1] - t[0])))
 
 
 class SimulationDiverged(RuntimeError):
@@ -85,10 +97,7 @@ class SimResult:
     def rms(self, t0=None, t1=None, signal: str = "e") -> float:
         """RMS of a signal (default the tracking error) over [t0, t1] (time-weighted, trapezoid)."""
         m = self.window_mask(t0, t1)
-        x, t = getattr(self, signal)[m], self.t[m]
-        if t.size < 2:
-            return float(abs(x[0])) if x.size else float("nan")
-        return float(np.sqrt(np.trapezoid(x**2, t) / (t[-1] - t[0])))
+        return windowed_rms(self.t[m], getattr(self, signal)[m])
 
     def max_abs(self, t0=None, t1=None, signal: str = "e") -> float:
         """max |signal| over [t0, t1] (default the tracking error)."""

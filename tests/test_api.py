@@ -30,7 +30,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "ehdob_core"
 # the modules of the simulator and its users (the chapter preamble, the sympy derivations and the
 # explorers of other contributors follow their own rules)
-MODULES = ("blas", "cache", "checks", "digital", "discretise", "dob", "engines", "errors", "frames", "gsmc",
+MODULES = ("analysis", "blas", "cache", "checks", "digital", "discretise", "dob", "engines", "errors", "frames", "gsmc",
            "kernels", "measurement", "model", "montecarlo", "options", "params", "pid", "plant", "plotting",
            "reference", "reproduce", "results", "sampled", "simulate", "tuning", "widgets", "__main__")
 
@@ -113,6 +113,14 @@ def _fs():
 
 #: An example call of every public function that takes **keywords (a new one must be added here).
 KEYWORD_CALLS = {
+    "analysis.critical_eigenvalue": lambda **k: importlib.import_module("ehdob_core.analysis").critical_eigenvalue(
+        "pid", **k),
+    "analysis.broken_loop": lambda **k: importlib.import_module("ehdob_core.analysis").broken_loop("pid", **k),
+    "analysis.noise_gain": lambda **k: importlib.import_module("ehdob_core.analysis").noise_gain("pid", "v", **k),
+    "analysis.slowest_observer_scale": lambda **k: importlib.import_module(
+        "ehdob_core.analysis").slowest_observer_scale("pid", 1.0, t_final=0.01, window=(0, 0.01), **k),
+    "analysis.fastest_equal_poles": lambda **k: importlib.import_module("ehdob_core.analysis").fastest_equal_poles(
+        10.0, 50.0, 100.0, window=(0.0, 0.01), **k),
     "digital.sampled_loop": lambda **k: importlib.import_module("ehdob_core.digital").sampled_loop("pid", 1e-3, **k),
     "digital.spectral_radius": lambda **k: importlib.import_module("ehdob_core.digital").spectral_radius("pid", 1e-3, **k),
     "digital.critical_sample_time": lambda **k: importlib.import_module("ehdob_core.digital").critical_sample_time("pid", **k),

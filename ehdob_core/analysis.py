@@ -1,0 +1,184 @@
+"""Loop analysis for the chapters: estimators, loop transfer functions, noise, stability limits.
+
+The reusable numerics of chapters 08 and 10, with tests:
+
+* estimator options — :func:`observer_options` (poles α·default),
+  :func:`differentiator_options`;
+* the loop with the switching frozen — :func:`critical_eigenvalue` (the
+  eigenvalue of largest real part, σ left out), :func:`broken_loop` (the
+  loop transfer function at the plant input), :func:`loop_margins`;
+* measurement noise — :func:`noise_gain` (stationary std of a signal per
+  unit noise std, from a discrete Lyapunov equation), :func:`noise_std`;
+* stability limits by :func:`scipy.optimize.brentq` on a log scale —
+  :func:`differentiator_limit` (the ω_f where a state-variable filter
+  destabilises or stabilises the loop), :func:`binomial_filter_limit` (the
+  same for the toy loop ω_c/s), :func:`slowest_observer_scale`,
+  :func:`fastest_equal_poles` (chapter 08's gain within an actuator limit);
+* :func:`eigenvalue_mismatch` (how far eigenvalues are from where a theorem
+  puts them).
+"""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+import control as ct
+
+from .discretise import exact_discretisation
+from .gsmc import equal_pole_gain
+from .measurement import DEFAULT_OBSERVER_POLES
+from .model import SIGMA_STATE, closed_loop_poles, closed_loop_system, controller_system, stability_matrix
+from .options import DEFAULT_H
+from .params import PAPER, PaperParams
+from .plant import plant_ss
+from .simulate import simulate
+
+__all__ = ["observer_options", "differentiator_options", "critical_eigenvalue", "broken_loop", "loop_margins",
+           "noise_gain", "noise_std", "eigenvalue_mismatch", "differentiator_limit", "binomial_filter_limit",
+           "slowest_observer_scale", "fastest_equal_poles"]
+
+_RTOL = 4 * np.finfo(float).eps
+
+
+def observer_options(alpha: float = 1.0, poles=DEFAULT_OBSERVER_POLES) -> dict:
+    """The estimator keywords of :func:`ehdob_core.simulate` for an observer with poles ``alpha``·``poles``."""
+    return dict(measurement="observer", observer_poles=tuple(float(p) for p in alpha * np.asarray(poles)))
+
+
+def differentiator_options(omega_f: float) -> dict:
+    """The estimator keywords of :func:`ehdob_core.simulate` for a state-variable filter of bandwidth ω_f, rad/s."""
+    return dict(measurement="differentiator", omega_f=float(omega_f))
+
+
+def critical_eigenvalue(scheme: str, params: PaperParams = PAPER, load: str = "paper", **measurement) -> complex:
+    """The closed-loop eigenvalue (switching frozen, σ left out) with the largest real part."""
+    lam = closed_loop_poles(scheme, params, load, **measurement)
+    return complex(lam[np.argmax(lam.real)])
+
+
+def broken_loop(scheme: str, params: PaperParams = PAPER, load: str = "paper", **measurement) -> ct.StateSpace:
+    """The loop transfer function L(s) broken at the plant input: v_in → plant → sensors → controller → −v.
+
+    With the DOB where the scheme has one; the loop is stable iff the
+    Nyquist plot of L does not encircle −1 (L has no unstable poles here).
+    """
+    pl = plant_ss(params, load)
+    pl = ct.ss(pl.A, pl.B, pl.C, pl.D, inputs=["v_in", "fric"], outputs=pl.output_labels, name="plant")
+    ctrl = controller_system(scheme, params, **measurement)
+    return -ct.interconnect([pl, ctrl], inplist=["v_in"], outlist=["v"], check_unused=False)
+
+
+def loop_margins(L) -> tuple[float, float, float, float]:
+    """(gain margin, phase margin [deg], phase-crossover and gain-crossover frequency [rad/s]) of L.
+
+    :func:`control.margin`, with the RuntimeWarnings it raises while comparing NaNs silenced.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return ct.margin(L)
+
+
+def noise_gain(scheme: str, signal: str, params: PaperParams = PAPER, load: str = "paper", h: float = DEFAULT_H,
+               **measurement) -> float:
+    """Stationary std of ``signal`` per unit std of the position-measurement noise (switching frozen).
+
+    The simulator's noise model: one Gaussian draw per step h, held over the
+    step.  With z⁺ = Φz + g n_k the loop over one step (σ left out) the
+    stationary covariance solves X = ΦXΦᵀ + ggᵀ
+    (:func:`scipy.linalg.solve_discrete_lyapunov`), and a signal c z + d n
+    has the std √(c X cᵀ + d²) per unit noise std.
+    """
+    sys = closed_loop_system(scheme, params, load, **measurement)
+    keep = [i for i, n in enumerate(sys.state_labels) if not n.endswith(SIGMA_STATE)]
+    j = list(sys.input_labels).index("n")
+    A = stability_matrix(sys.A, sys.state_labels)
+    Phi, G, _, _ = exact_discretisation(A, sys.B[keep, j].reshape(-1, 1), np.zeros((len(keep), 0)), h)
+    X = scipy.linalg.solve_discrete_lyapunov(Phi, G @ G.T, method="bilinear")
+    i = list(sys.output_labels).index(signal)
+    c, d = sys.C[i, keep], sys.D[i, j]
+    return float(np.sqrt(c @ X @ c + d * d))
+
+
+def noise_std(noisy, clean, signal: str = "v", t0: float = 0.5) -> float:
+    """Std of the part of ``signal`` that noise adds: the noisy run minus the same run without noise, from t0 on."""
+    m = noisy.t >= t0
+    return float(np.std((getattr(noisy, signal) - getattr(clean, signal))[m]))
+
+
+def eigenvalue_mismatch(found, expected) -> float:
+    """Relative distance of the worst-matched ``expected`` eigenvalue from the nearest ``found`` one."""
+    found, expected = np.asarray(found), np.asarray(expected)
+    if found.size != expected.size:
+        raise ValueError(f"found {found.size} eigenvalues, expected {expected.size}")
+    return float(max(np.min(np.abs(found - e)) / abs(e) for e in expected))
+
+
+def _log_root(fn, lo, hi, rtol, what):
+    """x in [lo, hi] with fn(x) = 0, by brentq on log x (ValueError naming ``what`` without a sign change)."""
+    a, b = fn(lo), fn(hi)
+    if not (np.sign(a) * np.sign(b) < 0):
+        raise ValueError(f"{what} does not change sign between {lo:g} and {hi:g} ({a:.3g}, {b:.3g})")
+    return float(np.exp(scipy.optimize.brentq(lambda lx: fn(np.exp(lx)), np.log(lo), np.log(hi), xtol=rtol,
+                                              rtol=_RTOL)))
+
+
+def differentiator_limit(scheme: str, lo: float = 100.0, hi: float = 1e5, rtol: float = 1e-6,
+                         params: PaperParams = PAPER, load: str = "paper") -> float:
+    """The bandwidth ω_f of a state-variable filter, in [lo, hi], where the loop changes stability.
+
+    The root of max Re λ(ω_f) = 0 (:func:`critical_eigenvalue`) by brentq on
+    log ω_f, to the relative resolution ``rtol``; the bracket must hold one
+    change of stability (a sign change of max Re λ; ValueError otherwise).
+    With the default bracket it is the slowest differentiator a scheme
+    tolerates; chapter 10 also brackets the edges of a window of very slow
+    stable filters.
+    """
+    return _log_root(lambda wf: critical_eigenvalue(scheme, params, load, **differentiator_options(wf)).real,
+                     lo, hi, rtol, f"max Re λ of the {scheme} loop with a differentiator")
+
+
+def binomial_filter_limit(n: int, omega_c: float = 1.0, lo: float = 1e-3, hi: float = 1e3,
+                          rtol: float = 1e-10) -> float:
+    """Smallest ω_f for which the loop ω_c/s with the filter ω_fⁿ/(s + ω_f)ⁿ is stable.
+
+    The roots of s(s + ω_f)ⁿ + ω_c ω_fⁿ, found by brentq on log ω_f of their
+    largest real part; the closed form is ω_f*/ω_c = cosⁿ(π/2n)/tan(π/2n)
+    (n ≥ 2; for n = 1 the loop is stable for every ω_f).
+    """
+    if not isinstance(n, (int, np.integer)) or n < 2:
+        raise ValueError(f"n must be an integer ≥ 2 (for n = 1 every ω_f is stable), got {n!r}")
+
+    def max_real_root(wf):
+        poly = np.polymul([1.0, 0.0], np.poly(-wf * np.ones(n)))
+        poly[-1] += omega_c * wf**n
+        return float(np.max(np.roots(poly).real))
+    return _log_root(max_real_root, lo * omega_c, hi * omega_c, rtol, "the largest real part of the roots")
+
+
+def slowest_observer_scale(scheme: str, target_rms: float, window=(1.0, 2.0), lo: float = 1.0, hi: float = 10.0,
+                           rtol: float = 1e-3, t_final: float = 2.0, **sim) -> float:
+    """The pole scale α of :func:`observer_options` at which the RMS error over ``window`` equals ``target_rms``.
+
+    brentq on log α of rms(α) − target; the RMS error must be above the
+    target at ``lo`` and below it at ``hi`` (a faster observer tracks
+    better).  ``**sim``: other keywords of :func:`ehdob_core.simulate`.
+    """
+    def excess(alpha):
+        return simulate(scheme, t_final, **observer_options(alpha), **sim).rms(*window) - target_rms
+    return _log_root(excess, lo, hi, rtol, f"the RMS error of {scheme} minus {target_rms:g} deg")
+
+
+def fastest_equal_poles(v_limit: float, lo: float, hi: float, scheme: str = "dob+gsmc", window=(0.0, 2.0),
+                        rtol: float = 1e-3, params: PaperParams = PAPER, **sim) -> float:
+    """The ω₀ of :func:`ehdob_core.gsmc.equal_pole_gain` at which the peak |v| over ``window`` reaches ``v_limit``.
+
+    brentq on log ω₀ of peak|v|(ω₀) − v_limit over the simulated run (which
+    must be below the limit at ``lo`` and above it at ``hi``): the fastest
+    three equal sliding poles an actuator of range ``v_limit`` allows.
+    """
+    def excess(w0):
+        k = tuple(float(x) for x in equal_pole_gain(params, w0))
+        return simulate(scheme, window[1], params=params, k=k, **sim).max_abs(*window, signal="v") - v_limit
+    return _log_root(excess, lo, hi, rtol, f"the peak |v| of {scheme} minus {v_limit:g} V")
