@@ -20,7 +20,12 @@ The tests, in the order they are made:
   *sufficient* condition;
 * stability (skipped after a structural error): the continuous loop's
   eigenvalues with the switching frozen (and the step against its fastest
-  mode), or the sampled loop's spectral radius at ``Ts``.
+  mode), or the sampled loop's spectral radius at ``Ts``;
+* memory: the stored samples must fit in ``max_bytes`` (refused before
+  anything is allocated; ``output_step`` stores every n-th step);
+* the actuator (a warning): the command at t = 0, computed exactly, against
+  the servo-valve range ±``v_max``; after the run
+  :func:`peak_command_problems` compares the peak of the command.
 """
 from __future__ import annotations
 
@@ -32,12 +37,15 @@ import numpy as np
 from . import schemes
 from .dob import small_gain_margin
 from .gsmc import check_theorem1
-from .model import loop_system, stability_matrix
+from .gsmc import CONTROLLER_INPUTS
+from .model import LOOP_OUTPUTS, initial_state, loop_system, stability_matrix
 from .options import SimOptions
 from .params import PAPER, PaperParams
-from .sampled import critical_sample_time, loop_spectral_radius
+from .reference import SineReference
+from .sampled import critical_sample_time, digital_controller, loop_spectral_radius
 
-__all__ = ["Problem", "Report", "SimulationRefused", "check", "TAU_MIN", "H_LAMBDA_MAX"]
+__all__ = ["Problem", "Report", "SimulationRefused", "check", "peak_command_problems", "TAU_MIN", "H_LAMBDA_MAX",
+           "BYTES_PER_SAMPLE", "CHUNK", "sub_steps", "stride_of", "stored_samples"]
 
 #: Smallest τ with which the simulator is validated against solve_ivp (tests).
 TAU_MIN = 1e-4
@@ -47,6 +55,35 @@ TAU_MIN = 1e-4
 #: accurate to 3e-4 and 1e-5 deg.  Above this bound the default step is
 #: refined and an explicit h is refused.
 H_LAMBDA_MAX = 20.0
+
+
+#: Memory per stored sample of a run, bytes: 16 float64 (the signals of the result, the reference and the
+#: kernel's output rows), an estimate on the safe side.
+BYTES_PER_SAMPLE = 128
+#: Steps (or samples) per call of a kernel: the reference and the noise are computed per chunk, so that a
+#: long run with a coarse ``output_step`` needs little memory.
+CHUNK = 1 << 16
+
+
+def sub_steps(Ts: float, h: float) -> int:
+    """Plant sub-steps per sample of a digital run: the smallest M with Ts/M ≤ h."""
+    return max(1, int(math.ceil(Ts / h - 1e-9)))
+
+
+def stride_of(output_step, h: float) -> int:
+    """Stored samples are every ``stride``-th step: round(output_step / h), at least 1 (every step for None)."""
+    return 1 if output_step is None else max(1, int(round(output_step / h)))
+
+
+def stored_samples(opts: SimOptions, h: float) -> tuple[int, float]:
+    """(number of stored samples, their spacing in s) of a run with step ``h`` (the engines' grid)."""
+    if opts.digital is None:
+        stride = stride_of(opts.output_step, h)
+        return int(round(opts.t_final / h)) // stride + 1, stride * h
+    M = sub_steps(opts.Ts, opts.step)
+    hh = opts.Ts / M
+    stride = stride_of(opts.output_step, hh)
+    return int(round(opts.t_final / opts.Ts)) * M // stride + 1, stride * hh
 
 
 @dataclass(frozen=True)
@@ -201,6 +238,67 @@ def _sampled_stability(scheme, params, opts, cause) -> tuple[list, float]:
                     rho)], rho
 
 
+def _memory(opts, h) -> list:
+    rows, spacing = stored_samples(opts, h)
+    fixed = CHUNK * 56                        # the reference, noise and input rows of one chunk
+    need = rows * BYTES_PER_SAMPLE + fixed
+    if need <= opts.max_bytes:
+        return []
+    room = (0.9 * opts.max_bytes - fixed) / BYTES_PER_SAMPLE      # samples that fit, with a 10 % margin
+    hint = (f"store every n-th sample with output_step (e.g. output_step={math.ceil(rows / room) * spacing:.3g} s), "
+            f"shorten t_final, or raise max_bytes" if room >= 2 else "raise max_bytes")
+    return [Problem("error", "memory", f"this run would store {rows:,} samples ({need / 1e6:,.1f} MB) above the "
+                                       f"memory budget max_bytes = {opts.max_bytes / 1e6:,.1f} MB: {hint}", need)]
+
+
+def _initial_command(scheme, params, opts) -> float:
+    """v(0) exactly, before simulating: s(0) = 0 (Eq. (9)) so the switch value is 0, d̂(0) = 0."""
+    ref = SineReference(params.amplitude, params.frequency) if opts.reference is None else opts.reference
+    R0 = ref(np.zeros(1))[:, 0]
+    x0 = np.asarray(params.x0, float)
+    z0 = initial_state(scheme, params, x0, opts.controller, R0)
+    s0 = float(np.asarray(params.c) @ (R0[:3] - x0))
+    if opts.digital is None:
+        sys = loop_system(scheme, params, opts.load, opts.controller)
+        i = LOOP_OUTPUTS.index("v")
+        ex = np.concatenate([R0, [s0, 0.0, np.sign(x0[1]), 0.0]])
+        return float(sys.C[i] @ z0 + sys.D[i] @ ex)
+    ctrl = digital_controller(scheme, params, opts.controller, opts.digital)
+    inp = np.concatenate([x0, R0, [0.0, s0]])
+    assert inp.size == len(CONTROLLER_INPUTS)
+    return float(ctrl.C[1] @ z0[3:] + ctrl.D[1] @ inp)
+
+
+def _actuator(scheme, params, opts) -> list:
+    v0 = _initial_command(scheme, params, opts)
+    if abs(v0) <= params.v_max:
+        return []
+    return [Problem("warning", "actuator", f"the command at t = 0 is v(0) = {v0:.4g} V, beyond the servo-valve "
+                                           f"input range ±{params.v_max:g} V (v_max, the book's assumption)", v0)]
+
+
+def peak_command_problems(result) -> list:
+    """The warning of a run whose command v leaves the servo-valve range ±v_max (after simulating).
+
+    The check before simulating can only compute v(0) exactly; the peak over
+    the run needs the run (the engines add this warning to ``result.problems``
+    in place of the v(0) one).
+    """
+    v = np.asarray(result.v)
+    finite = np.isfinite(v)
+    if not finite.any():
+        return []
+    i = int(np.argmax(np.where(finite, np.abs(v), -np.inf)))
+    v_max = result.params.v_max
+    if abs(v[i]) <= v_max:
+        return []
+    share = float(np.mean(np.abs(v[finite]) > v_max))
+    return [Problem("warning", "actuator", f"the command peaks at |v| = {abs(v[i]):.4g} V at t = {result.t[i]:.4g} s, "
+                                           f"beyond the servo-valve input range ±{v_max:g} V (v_max, the book's "
+                                           f"assumption; {100 * share:.2g} % of the samples are beyond it)",
+                    float(abs(v[i])))]
+
+
 def check(scheme: str, params: PaperParams = PAPER, options: SimOptions | None = None) -> Report:
     """Every problem of simulating ``scheme`` with ``params`` and ``options``, before simulating.
 
@@ -235,4 +333,5 @@ def check(scheme: str, params: PaperParams = PAPER, options: SimOptions | None =
         found, report["h"], report["eigenvalues"] = _continuous_stability(scheme, params, opts, cause)
     else:
         found, report["spectral_radius"] = _sampled_stability(scheme, params, opts, cause)
+    found += _memory(opts, report["h"]) + _actuator(scheme, params, opts)
     return Report(problems=tuple(problems + found), **report)

@@ -114,7 +114,7 @@ class FrameSet:
 
     def data(self) -> list[dict]:
         """Settings and metrics of every frame, JSON-serialisable (no images)."""
-        keys = ("index", "settings", "ok", "problems", "metrics", "compare_metrics", "label", "text")
+        keys = ("index", "settings", "ok", "problems", "warnings", "metrics", "compare_metrics", "label", "text")
         return [{k: f[k] for k in keys} for f in self.frames]
 
     # ---------------------------------------------------------------- HTML
@@ -240,9 +240,9 @@ def _text(scheme, compare, m, cm, problems, h) -> str:
 
 
 def _safe_run(scheme, kw):
-    """(result, problems) of :func:`ehdob_core.tuning.try_simulate` (the sufficient tests refuse)."""
+    """(result, problems, warnings) of :func:`ehdob_core.tuning.try_simulate` (the sufficient tests refuse)."""
     entry = try_simulate(scheme, kw)
-    return entry["result"], entry["problems"]
+    return entry["result"], entry["problems"], entry["warnings"]
 
 
 def compute_frames(grid=None, *, scheme: str = "dob+gsmc", compare: str | None = "pid+dob",
@@ -272,7 +272,8 @@ def compute_frames(grid=None, *, scheme: str = "dob+gsmc", compare: str | None =
     -------
     FrameSet
         ``frames[i]`` is a dict with ``index`` (grid indices), ``settings``,
-        ``ok``, ``problems``, ``metrics`` (:func:`ehdob_core.tuning.run_metrics`
+        ``ok``, ``problems``, ``warnings`` (a command beyond the actuator's
+        range, shown under the figure), ``metrics`` (:func:`ehdob_core.tuning.run_metrics`
         of ``scheme``), ``compare_metrics``, ``label``, ``text`` (metrics as
         text), ``arrays`` (decimated traces) and ``png`` (bytes or None).
     """
@@ -294,7 +295,7 @@ def _compute_frames(grid, *, scheme, compare, params, h, t_final, switch, phi, r
     for index in itertools.product(*(range(len(v)) for v in axes.values())):
         settings = {n: axes[n][i] for n, i in zip(names, index)}
         kw = frame_simulate_kwargs(settings, params=params, h=h, t_final=t_final, switch=switch, phi=phi)
-        res, problems = _safe_run(scheme, kw)
+        res, problems, warnings = _safe_run(scheme, kw)
         cres = cm = None
         if compare is not None:
             ckw = dict(kw, params=relevant_params(compare, kw["params"], params))
@@ -312,9 +313,10 @@ def _compute_frames(grid, *, scheme, compare, params, h, t_final, switch, phi, r
             arrays["v"] = decimate_minmax(res.t, res.v, max_points)
         if cres is not None:
             arrays["e_cmp"] = decimate_minmax(cres.t, cres.e, max_points)
+        text = _text(scheme, compare, m, cm, problems, h) + "".join(f"\n⚠ {w}" for w in warnings)
         fs.frames.append(dict(index=tuple(index), settings=settings, ok=res is not None, problems=problems,
-                              metrics=m, compare_metrics=cm, label=_label(settings),
-                              text=_text(scheme, compare, m, cm, problems, h), arrays=arrays, png=None))
+                              warnings=warnings, metrics=m, compare_metrics=cm, label=_label(settings),
+                              text=text, arrays=arrays, png=None))
     if render:
         _render_all(fs, dpi=dpi, figsize=figsize, colors=colors)
     return fs

@@ -147,8 +147,8 @@ def _store_outputs(Y, k, Cout, Dex, dw, df, dn, z, ex, w, f, nk):
 
 @numba.njit(cache=True)
 def run_continuous(Phi, gw, gf, gn, G0, G1, Jf, Phi_in, gf_in, gn_in, G0_in, G1_in, Jf_in, cs, ds, dsn, EX,
-                   NOISE, qstep, Cout, Dex, dw, df, dn, z0, mode, phi, limit, h):
-    """Fixed exact steps z⁺ = Φ z + g_w w + g_f f + G0 ex_k + G1 ex_{k+1}; returns (Y, W, status).
+                   NOISE, qstep, Cout, Dex, dw, df, dn, z, w_prev, mode, phi, limit, h, k0, final, stride, Y, W):
+    """Fixed exact steps z⁺ = Φ z + g_w w + g_f f + G0 ex_k + G1 ex_{k+1} over one chunk of the run.
 
     mode 0: w = sgn(s) held over the step; mode 1: sat(s/φ) — inside the
     layer the loop w = s/φ is linear and uses its own exact matrices
@@ -157,36 +157,41 @@ def run_continuous(Phi, gw, gf, gn, G0, G1, Jf, Phi_in, gf_in, gn_in, G0_in, G1_
     the reversal is located and the Coulomb term switched there.
     n_k = position measurement error (NOISE[k] plus the quantisation error
     of an encoder with step ``qstep`` if > 0), held over the step.
-    Y[k] = the loop's outputs at t_k, shape (N+1, ny); status = the step
-    at which |y| exceeded ``limit``, or −1.
+
+    The chunk holds the steps k0 … k0 + m − 1 (EX: m + 1 rows, the reference
+    and s0 at their start and the end of the last; NOISE: m rows, m + 1 if
+    ``final``, which also computes the outputs at the run's last instant).
+    ``z`` (the state at step k0) is advanced in place.  The outputs
+    Cout z + Dex ex + dw w + df f + dn n at step k are stored in
+    Y[k // stride] (and w in W) when k is a multiple of ``stride``.
+    Returns (status, w_prev): the step at which |y| exceeded ``limit`` (or
+    −1), and the last switch value.
     """
-    n_steps, n = EX.shape[0] - 1, z0.shape[0]
-    Y = np.full((n_steps + 1, Cout.shape[0]), np.nan)      # NaN after a divergence
-    W = np.full(n_steps + 1, np.nan)
+    m, n = EX.shape[0] - 1, z.shape[0]
     csgw = 0.0
     for i in range(n):
         csgw += cs[i] * gw[i]
-    z, zn, jf = z0.copy(), np.empty(n), np.empty(n)
-    w_prev = 0.0
-    for k in range(n_steps + 1):
+    zn, jf = np.empty(n), np.empty(n)
+    for kk in range(m + 1 if final else m):
+        k = k0 + kk
         f = _sgn(z[1])
-        nk = _measurement_error(z[0], NOISE[k], qstep)
-        s = _switching_function(z, EX[k], cs, ds, dsn, nk)
+        nk = _measurement_error(z[0], NOISE[kk], qstep)
+        s = _switching_function(z, EX[kk], cs, ds, dsn, nk)
         inside = mode == 1 and abs(s) < phi
-        last = k == n_steps
+        last = final and kk == m
         f_done = False
         if inside:
             w = s / phi
             if not last:
-                _propagate(Phi_in, gn_in, G0_in, G1_in, EX, k, z, nk, zn)
+                _propagate(Phi_in, gn_in, G0_in, G1_in, EX, kk, z, nk, zn)
                 f = _add_friction(zn, gf_in, f)
         elif last:
             w = w_prev if mode == 2 else _switch(s, mode, phi)
         else:
-            _propagate(Phi, gn, G0, G1, EX, k, z, nk, zn)
+            _propagate(Phi, gn, G0, G1, EX, kk, z, nk, zn)
             f = _add_friction(zn, gf, f)
             if mode == 2:
-                w = _equivalent_switch(zn, cs, ds, EX[k + 1], csgw, dsn * nk)
+                w = _equivalent_switch(zn, cs, ds, EX[kk + 1], csgw, dsn * nk)
                 # locate a reversal first, so that the chosen w accounts for it (s⁺ = 0 exactly)
                 if f != 0.0 and _sgn(zn[1] + gw[1] * w) == -f:
                     alpha = _crossing_fraction(z[1], z[2], zn[1] + gw[1] * w, zn[2] + gw[2] * w, h)
@@ -194,13 +199,14 @@ def run_continuous(Phi, gw, gf, gn, G0, G1, Jf, Phi_in, gf_in, gn_in, G0_in, G1_
                     for i in range(n):
                         zn[i] += -2.0 * f * jf[i]
                     f_done = True
-                    w = _equivalent_switch(zn, cs, ds, EX[k + 1], csgw, dsn * nk)
+                    w = _equivalent_switch(zn, cs, ds, EX[kk + 1], csgw, dsn * nk)
             else:
                 w = _switch(s, mode, phi)
             for i in range(n):
                 zn[i] += gw[i] * w
-        _store_outputs(Y, k, Cout, Dex, dw, df, dn, z, EX[k], w, f, nk)
-        W[k] = w
+        if k % stride == 0:
+            _store_outputs(Y, k // stride, Cout, Dex, dw, df, dn, z, EX[kk], w, f, nk)
+            W[k // stride] = w
         w_prev = w
         if last:
             break
@@ -209,8 +215,8 @@ def run_continuous(Phi, gw, gf, gn, G0, G1, Jf, Phi_in, gf_in, gn_in, G0_in, G1_
         for i in range(n):
             z[i] = zn[i]
         if not (abs(z[0]) < limit):
-            return Y, W, k + 1
-    return Y, W, -1
+            return k + 1, w_prev
+    return -1, w_prev
 
 
 @numba.njit(cache=True, inline="always")
@@ -267,40 +273,59 @@ def _plant_substep(Phi_p, gv, gf, Jf, xp, v, h, xn, jf):
     return f
 
 
+@numba.njit(cache=True, inline="always")
+def _store_sample(row, xp, out, w, f, XP, OUT, W, F):
+    for r in range(xp.shape[0]):
+        XP[row, r] = xp[r]
+    for r in range(out.shape[0]):
+        OUT[row, r] = out[r]
+    W[row], F[row] = w, f
+
+
 @numba.njit(cache=True)
-def run_sampled(Phi_p, gv, gf, Jf, Phi_c, Gc, Cc, Dc, cs, ds, R, NOISE, qstep, s0, xp0, xc0, M, mode, phi,
-                limit, h):
-    """Digital controller at Ts, plant propagated exactly on h = Ts/M (reversals located).
+def run_sampled(Phi_p, gv, gf, Jf, Phi_c, Gc, Cc, Dc, cs, ds, R, NOISE, qstep, s0, xp, xc, M, mode, phi,
+                limit, h, k0, final, stride, XP, OUT, W, F):
+    """Digital controller at Ts over one chunk of samples, plant propagated exactly on h = Ts/M.
 
     Controller inputs at sample k (:data:`ehdob_core.gsmc.CONTROLLER_INPUTS`):
-    the measured position and the plant's ẏ, ÿ, the reference R[k], the
-    switch value w = switch(s_k) and s0.  Returns (XP, OUT, W, F, status):
-    the plant state at every sub-step, the controller outputs and switch
-    value at every sample, the Coulomb sign of every sub-step, and the
-    sub-step at which |y| exceeded ``limit`` (or −1).
+    the measured position and the plant's ẏ, ÿ, the reference R[k − k0], the
+    switch value w = switch(s_k) and s0.  The chunk holds the samples k0 …
+    k0 + len(R) − 1; ``xp`` and ``xc`` (plant and controller states) are
+    advanced in place.  At every sub-step j that is a multiple of ``stride``
+    the row j // stride of XP (plant state at j), OUT (controller outputs of
+    the sample j falls in), W (its switch value) and F (the Coulomb sign over
+    the sub-step) is stored; with ``final`` also the run's last instant.
+    Returns the sub-step at which |y| exceeded ``limit``, or −1.
     """
-    n_samples, npl = R.shape[0], xp0.shape[0]
-    XP = np.full((n_samples * M + 1, npl), np.nan)   # NaN after a divergence
-    OUT = np.full((n_samples, Cc.shape[0]), np.nan)
-    W = np.full(n_samples, np.nan)
-    F = np.zeros(n_samples * M + 1)
-    xp, xc = xp0.copy(), xc0.copy()
-    inp, xn, xcn, jf = np.zeros(Gc.shape[1]), np.empty(npl), np.empty(xc0.shape[0]), np.empty(npl)
-    XP[0] = xp
-    for k in range(n_samples):
-        inp[0] = xp[0] + _measurement_error(xp[0], NOISE[k], qstep)
+    n_chunk, npl = R.shape[0], xp.shape[0]
+    inp, xn, xcn, jf = np.zeros(Gc.shape[1]), np.empty(npl), np.empty(xc.shape[0]), np.empty(npl)
+    out = np.empty(Cc.shape[0])
+    w, f = 0.0, 0.0
+    for kk in range(n_chunk):
+        k = k0 + kk
+        inp[0] = xp[0] + _measurement_error(xp[0], NOISE[kk], qstep)
         inp[1], inp[2] = xp[1], xp[2]
         for i in range(4):
-            inp[3 + i] = R[k, i]
+            inp[3 + i] = R[kk, i]
         inp[7], inp[8] = 0.0, s0
-        W[k] = _controller_sample(xc, inp, Cc, Dc, cs, ds, mode, phi, OUT[k])
-        v = OUT[k, 1]
+        w = _controller_sample(xc, inp, Cc, Dc, cs, ds, mode, phi, out)
+        v = out[1]
         _controller_update(Phi_c, Gc, xc, inp, xcn)
         for m in range(M):
             j = k * M + m
-            F[j] = _plant_substep(Phi_p, gv, gf, Jf, xp, v, h, xn, jf)
-            XP[j + 1] = xp
+            stored = j % stride == 0
+            if stored:                 # the state at the start of the sub-step, then its Coulomb sign
+                _store_sample(j // stride, xp, out, w, 0.0, XP, OUT, W, F)
+            f = _plant_substep(Phi_p, gv, gf, Jf, xp, v, h, xn, jf)
+            if stored:
+                F[j // stride] = f
             if not (abs(xp[0]) < limit):
-                return XP, OUT, W, F, j + 1
-    F[n_samples * M] = F[n_samples * M - 1]
-    return XP, OUT, W, F, -1
+                if (j + 1) % stride == 0:
+                    _store_sample((j + 1) // stride, xp, out, w, 0.0, XP, OUT, W, F)
+                return j + 1
+    j_end = (k0 + n_chunk) * M
+    if final and j_end % stride == 0:   # the run's last instant, with the last sample's outputs
+        _store_sample(j_end // stride, xp, out, w, f, XP, OUT, W, F)
+    return -1
+
+

@@ -48,7 +48,8 @@ LOOP_INPUTS = ["yd", "yd1", "yd2", "yd3", "s0", "w", "fric", "n"]
 #: Outputs of the closed loop.
 LOOP_OUTPUTS = ["y", "ydot", "yddot", "u", "v", "d", "d_hat", "s"]
 #: Fields that do not enter any controller (the actual plant, the loads, the scenario, the actuator).
-PLANT_FIELDS = ("K_a", "omega_h", "xi_h", "J", "M_f0", "K_d", "K_p", "K_t", "amplitude", "frequency", "x0")
+PLANT_FIELDS = ("K_a", "omega_h", "xi_h", "J", "M_f0", "K_d", "K_p", "K_t", "amplitude", "frequency", "x0",
+                "v_max")
 _MEASUREMENT_KEYWORDS = ("measurement", "omega_f", "observer_poles")
 #: Label suffix of the GSMC's σ state, which only feeds s (never the loop).
 SIGMA_STATE = "gsmc_sigma"

@@ -171,6 +171,8 @@ class SimOptions:
     check_stability: bool = True
     allow_divergence: bool = False
     robustness: str = "ignore"
+    output_step: float | None = None
+    max_bytes: float = DEFAULT_MAX_BYTES
 
     def __post_init__(self):
         _setattr(self, t_final=real_number("t_final", self.t_final, "t_final > 0 s", lambda x: x > 0))
@@ -186,6 +188,11 @@ class SimOptions:
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
             raise TypeError(f"seed must be an integer, got {self.seed!r}")
         _choice("robustness", self.robustness, ROBUSTNESS)
+        if self.output_step is not None:
+            _setattr(self, output_step=real_number("output_step", self.output_step, "output_step > 0 s (spacing "
+                                                   "of the stored samples)", lambda x: x > 0))
+        _setattr(self, max_bytes=real_number("max_bytes", self.max_bytes, "max_bytes > 0 (memory budget of "
+                                             "the stored signals, bytes)", lambda x: x > 0))
         for name in ("check_stability", "allow_divergence"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise TypeError(f"{name} must be True or False, got {getattr(self, name)!r}")

@@ -44,8 +44,10 @@ class PaperParams:
     """All parameters of the paper's simulation (Sec. 4), by the paper's symbols.
 
     Groups: actual plant (Eq. (1)), nominal model (Eq. (6)), load torques
-    (Eq. (2)), disturbance observer (Eq. (7)), PID, GSMC (Eqs. (9)-(10)) and
-    the simulation scenario.  See :func:`parameter_table` for units and
+    (Eq. (2)), disturbance observer (Eq. (7)), PID, GSMC (Eqs. (9)-(10)),
+    the simulation scenario and the actuator (``v_max``, the book's
+    assumption: the simulator never clips the command, it reports a command
+    beyond ±v_max, see :func:`ehdob_core.checks.check`).  See :func:`parameter_table` for units and
     sources of every field.
 
     Notes
@@ -83,6 +85,11 @@ class PaperParams:
     amplitude: float = _p(10.0, "deg", "Sec. 4", "amplitude of the sine reference y_d", "scenario")
     frequency: float = _p(1.0, "Hz", "Sec. 4", "frequency of the sine reference y_d", "scenario")
     x0: tuple = _p((0.5, 0.0, 0.0), "(deg, deg/s, deg/s²)", "Sec. 4", "initial plant state [y, ẏ, ÿ]", "scenario")
+    # --- actuator (the paper gives none)
+    v_max: float = _p(10.0, "V", "book assumption (paper silent)",
+                      "servo-valve input range ±v_max: ±10 V is the command range of servo valves with on-board "
+                      "electronics (full spool opening at ±10 V); K_a·v_max = 185 deg/s is three times the "
+                      "reference's peak speed", "actuator")
 
     # ------------------------------------------------------------------
     def __post_init__(self):
@@ -169,6 +176,7 @@ _RULES = [
     ("k_p", "k_p ≥ 0", _nonneg), ("k_i", "k_i ≥ 0", _nonneg), ("k_d", "k_d ≥ 0", _nonneg),
     ("q", "q ≥ 0", _nonneg),
     ("amplitude", "amplitude ≥ 0", _nonneg), ("frequency", "frequency > 0", _pos),
+    ("v_max", "v_max > 0", _pos),
 ]
 
 SYMBOLS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(PaperParams))
@@ -185,6 +193,8 @@ CONVENTIONS = {
     "angles inside T_L": "radians (J, K_d, K_p are per rad), so T_L uses y·π/180",
     "ω_hm, ξ_hm in Eqs. (8), (10)": "the nominal ω_hn, ξ_hn",
     "c": "three weights (Sec. 4), c·b_n = c₃·K_an·ω_hn² > 0",
+    "actuator range": ("±v_max = ±10 V, the command range of servo valves with on-board electronics; the paper "
+                       "gives none. Never clipped: a command beyond it is reported as a warning"),
 }
 
 

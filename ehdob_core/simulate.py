@@ -87,7 +87,8 @@ def simulate(scheme: str, t_final: float = DEFAULTS.t_final, *, Ts: float | None
              sigma_discretisation: str | None = DIGITAL_DEFAULTS["sigma_discretisation"],
              dob_discretisation: str = DIGITAL_DEFAULTS["dob_discretisation"],
              check_stability: bool = DEFAULTS.check_stability, allow_divergence: bool = DEFAULTS.allow_divergence,
-             robustness: str = DEFAULTS.robustness, params: PaperParams = PAPER, **overrides) -> SimResult:
+             robustness: str = DEFAULTS.robustness, output_step: float | None = DEFAULTS.output_step,
+             max_bytes: float = DEFAULTS.max_bytes, params: PaperParams = PAPER, **overrides) -> SimResult:
     """Simulate one control scheme on the paper's scenario (or a variant).
 
     Parameters
@@ -159,6 +160,17 @@ def simulate(scheme: str, t_final: float = DEFAULTS.t_final, *, Ts: float | None
         robust stability (:func:`ehdob_core.dob.small_gain_margin`): not
         evaluated (default), a failure reported in ``result.problems``, or a
         failure refused (``SimulationRefused``, a ValueError).
+    output_step : float, optional
+        Spacing of the stored samples, s, rounded to a multiple of the
+        integration step (None: every step).  The run is computed on ``h`` all
+        the same; only every n-th sample is kept, so a 100-s run needs little
+        memory.  The metrics (RMS, total variation, switching rate) are those
+        of the stored samples.
+    max_bytes : float
+        Memory budget of the stored signals, bytes (default
+        :data:`ehdob_core.options.DEFAULT_MAX_BYTES`, 200 MB, about 1.5 million
+        stored samples): a run that would need more is refused before anything
+        is allocated, with its size and how to reduce it.
     params : PaperParams
         Base parameters; ``**overrides`` replace any of them by the paper's
         symbol (``tau``, ``q``, ``k``, ``K_a``, ``x0``, ...).

@@ -200,6 +200,8 @@ def _notes(res, params) -> list[str]:
     """What a reader should know about a run that went through (its warnings, condition (2))."""
     notes = []
     for p in res.problems:
+        if p.topic == "actuator":
+            continue                          # reported as a warning (try_simulate's "warnings")
         if p.topic == "small_gain":
             notes.append(f"a sufficient stability test fails ({p.message}), yet this run stays bounded: "
                          f"the test is only sufficient")
@@ -223,12 +225,14 @@ def try_simulate(scheme: str, kw: dict, *, force: bool = False, simulate=None) -
     Returns
     -------
     dict
-        ``ok``, ``problems`` (why it is not shown), ``notes``, ``metrics``
-        (:func:`run_metrics`), ``result`` (the :class:`~ehdob_core.SimResult`
-        or None) and ``small_gain`` (‖QΔ‖∞ for DOB schemes, when computed).
+        ``ok``, ``problems`` (why it is not shown), ``notes``, ``warnings``
+        (shown but physically doubtful: a command beyond the actuator's range
+        ±v_max), ``metrics`` (:func:`run_metrics`), ``result`` (the
+        :class:`~ehdob_core.SimResult` or None) and ``small_gain`` (‖QΔ‖∞ for
+        DOB schemes, when computed).
     """
     run = _simulate if simulate is None else simulate
-    entry = dict(ok=False, problems=[], notes=[], metrics=None, result=None, small_gain=None)
+    entry = dict(ok=False, problems=[], notes=[], warnings=[], metrics=None, result=None, small_gain=None)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")     # python-control's "unused output" notes
@@ -241,5 +245,6 @@ def try_simulate(scheme: str, kw: dict, *, force: bool = False, simulate=None) -
         entry["problems"] = [f"rejected by the simulator: {ex}"]
     else:
         entry.update(ok=True, result=res, metrics=run_metrics(res), notes=_notes(res, res.params),
+                     warnings=[p.message for p in res.problems if p.topic == "actuator"],
                      small_gain=getattr(res.report, "small_gain", None))
     return entry

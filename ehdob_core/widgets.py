@@ -260,11 +260,22 @@ def _status_box(out: dict) -> str:
     if out.get("k") is None:
         return '<div class="ehdob-dash-ok" style="color:#555">no scheme selected</div>'
     poles = ", ".join(format_pole(complex(p)) for p in np.sort_complex(out["sliding_poles"]))
-    return ('<div class="ehdob-dash-ok" style="border-left:5px solid #2e7d32;background:#eef7ee;'
+    return (_actuator_box(out) + '<div class="ehdob-dash-ok" style="border-left:5px solid #2e7d32;background:#eef7ee;'
             'padding:6px 10px;margin:4px 0;color:#1b4d1e">'
             f'&#10003; {html.escape(out["message"])}. k = [{", ".join(f"{x:.4g}" for x in out["k"])}] '
             f'({html.escape(out["k_label"])}); sliding poles eig(A<sub>n</sub> − b<sub>n</sub>k): {poles}'
             f' &nbsp;<span style="color:#777">({out["timing"].get("total", 0) * 1e3:.0f} ms)</span></div>')
+
+
+def _actuator_box(out: dict) -> str:
+    """An amber box for the schemes that are plotted but command more than the actuator can give."""
+    items = "".join(f"<li><b>{html.escape(SCHEME_LABELS.get(s, s))}</b>: {html.escape(m)}</li>"
+                    for s, msgs in out.get("warnings", {}).items() for m in msgs)
+    if not items:
+        return ""
+    return ('<div class="ehdob-dash-actuator" style="border-left:5px solid #d97706;background:#fff7e6;'
+            'padding:6px 10px;margin:4px 0;color:#5c3b00"><b>&#9888; Beyond the actuator: plotted, but a real '
+            f'servo valve could not follow.</b><ul style="margin:4px 0 0 0">{items}</ul></div>')
 
 
 def status_html(out: dict) -> str:
@@ -528,7 +539,7 @@ class TuningDashboard:
         out.update(k=k, k_label=k_label, sliding_poles=sliding_poles(params))
         for sch in st["schemes"]:
             entries[sch] = entry = self._run(sch, params, st)
-            for name in ("problems", "notes"):
+            for name in ("problems", "notes", "warnings"):
                 if entry[name]:
                     out[name][sch] = list(entry[name])
             if entry["ok"]:
@@ -541,7 +552,7 @@ class TuningDashboard:
         t0 = time.perf_counter()
         st = self._settings_with(settings)
         self.settings = st
-        out = dict(status="ok", message="", problems={}, notes={}, metrics={}, small_gain={}, k=None,
+        out = dict(status="ok", message="", problems={}, notes={}, warnings={}, metrics={}, small_gain={}, k=None,
                    k_label="", sliding_poles=None, settings=dict(st), timing={})
         entries = self._simulate_all(st, out)
         t1 = time.perf_counter()

@@ -218,13 +218,13 @@ def test_check_reports_every_problem_at_once():
 def test_check_warns_without_refusing_and_the_result_carries_the_report():
     p = PAPER.replace(omega_h=50.0, tau=0.02)     # small-gain test fails (‖QΔ‖∞ ≈ 1.3), loop stable all the same
     warn = eh.check("pid+dob", p, SimOptions(robustness="warn"))
-    assert warn.ok and [w.topic for w in warn.warnings] == ["small_gain"] and warn.small_gain >= 1
+    assert warn.ok and [w.topic for w in warn.warnings if w.topic != "actuator"] == ["small_gain"] and warn.small_gain >= 1
     assert eh.check("pid+dob", p, SimOptions(robustness="refuse")).errors[0].topic == "small_gain"
     assert eh.check("pid+dob", p).small_gain is None      # robustness="ignore": not even computed
     with pytest.raises(eh.SimulationRefused, match="small-gain"):
         eh.simulate("pid+dob", 0.1, params=p, robustness="refuse")
     r = eh.simulate("pid+dob", 0.1, params=p, robustness="warn")
-    assert r.report.small_gain == warn.small_gain and r.problems[0].topic == "small_gain"
+    assert r.report.small_gain == warn.small_gain and "small_gain" in [p.topic for p in r.problems]
 
 
 def test_the_step_refinement_and_the_stability_test_come_from_the_check():
