@@ -30,6 +30,7 @@ import control as ct
 
 from . import schemes
 from .cache import cached, read_only_ss
+from .discretise import exact_discretisation
 from .gsmc import CONTROLLER_INPUTS
 from .model import (CONTROLLER_OUTPUTS, LOOP_INPUTS, LOOP_OUTPUTS, SIGMA_STATE, close_loop, controller_block,
                     controller_options, controller_params, dob_block, outer_block, stability_matrix)
@@ -37,6 +38,8 @@ from .options import (DIGITAL_DEFAULTS, DISCRETISATIONS, DOB_DISCRETISATIONS, Co
                       real_number)
 from .params import PAPER, PaperParams
 from .plant import LOAD_MODELS, plant_ss
+
+PLANT_STATES = ("y", "ydot", "yddot")
 
 __all__ = ["DISCRETISATIONS", "DOB_DISCRETISATIONS", "digital_controller", "sampled_controller", "sampled_poles",
            "sampled_spectral_radius", "loop_spectral_radius", "critical_sample_time", "sampled_loop",
@@ -165,7 +168,18 @@ def sampled_controller(scheme: str, Ts: float, params: PaperParams = PAPER,
 
 @cached(512)
 def _sampled_plant_ss(params: PaperParams, load: str, Ts: float) -> ct.StateSpace:
-    return read_only_ss(ct.sample_system(plant_ss(params, load), Ts, method="zoh"))
+    """The plant and loads under a zero-order hold at Ts, each input column discretised on its own.
+
+    (One block exponential per input: the transition matrix then depends on
+    A and the command's column only, so the linear loads and the Coulomb
+    friction, an input of the frozen loop, give bit-identical stability
+    tests.)
+    """
+    pl = plant_ss(params, load)
+    Phi, Gv, _, _ = exact_discretisation(pl.A, pl.B[:, :1], np.zeros((pl.nstates, 0)), Ts)
+    _, Gf, _, _ = exact_discretisation(pl.A, pl.B[:, 1:], np.zeros((pl.nstates, 0)), Ts)
+    return read_only_ss(ct.ss(Phi, np.hstack([Gv, Gf]), pl.C, pl.D, Ts, inputs=pl.input_labels,
+                              outputs=pl.output_labels, states=pl.state_labels, name="plant sampled"))
 
 
 def loop_spectral_radius(scheme: str, params: PaperParams, load: str, copts: ControllerOptions,
@@ -173,7 +187,7 @@ def loop_spectral_radius(scheme: str, params: PaperParams, load: str, copts: Con
     """(spectral radius, eigenvalues) of the sampled loop without σ, keyed by option objects."""
     ctrl = digital_controller(scheme, params, copts, dopts)
     A, _, _, _ = close_loop(_sampled_plant_ss(params, load, dopts.Ts), ctrl)
-    labels = ["plant_y", "plant_ydot", "plant_yddot"] + [f"{scheme}_{n}" for n in ctrl.state_labels]
+    labels = [f"plant_{n}" for n in PLANT_STATES] + [f"{scheme}_{n}" for n in ctrl.state_labels]
     z = np.linalg.eigvals(stability_matrix(A, labels))
     return float(np.max(np.abs(z))), z
 
