@@ -284,19 +284,17 @@ def peak_command_problems(result) -> list:
     the run needs the run (the engines add this warning to ``result.problems``
     in place of the v(0) one).
     """
-    v = np.asarray(result.v)
-    finite = np.isfinite(v)
-    if not finite.any():
-        return []
-    i = int(np.argmax(np.where(finite, np.abs(v), -np.inf)))
+    a = np.abs(np.asarray(result.v))
     v_max = result.params.v_max
-    if abs(v[i]) <= v_max:
+    beyond = a > v_max                               # (NaN after a divergence compares False)
+    if not beyond.any():
         return []
-    share = float(np.mean(np.abs(v[finite]) > v_max))
-    return [Problem("warning", "actuator", f"the command peaks at |v| = {abs(v[i]):.4g} V at t = {result.t[i]:.4g} s, "
+    i = int(np.nanargmax(a))
+    share = float(np.count_nonzero(beyond) / np.count_nonzero(np.isfinite(a)))
+    return [Problem("warning", "actuator", f"the command peaks at |v| = {a[i]:.4g} V at t = {result.t[i]:.4g} s, "
                                            f"beyond the servo-valve input range ±{v_max:g} V (v_max, the book's "
                                            f"assumption; {100 * share:.2g} % of the samples are beyond it)",
-                    float(abs(v[i])))]
+                    float(a[i]))]
 
 
 def check(scheme: str, params: PaperParams = PAPER, options: SimOptions | None = None) -> Report:

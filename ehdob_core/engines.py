@@ -68,11 +68,11 @@ def _chunks(n: int):
     return [(k0, min(CHUNK, n - k0)) for k0 in range(0, n, CHUNK)] or [(0, 0)]
 
 
-def _result(report, t, ref, signals, diverged_at, method, h, Ts, output_step) -> SimResult:
+def _result(report, t, yd, signals, diverged_at, method, h, Ts, output_step) -> SimResult:
     """The SimResult of a run; its warnings are the checks' with the actuator's peak from the run itself."""
     sch = schemes.get(report.scheme)
     y, ydot, yddot, u, v, d, d_hat, s, w = signals
-    res = SimResult(scheme=report.scheme, t=t, yd=ref(t)[0], y=y, ydot=ydot, yddot=yddot, u=u, v=v, d=d,
+    res = SimResult(scheme=report.scheme, t=t, yd=yd, y=y, ydot=ydot, yddot=yddot, u=u, v=v, d=d,
                     d_hat=d_hat if sch.has_dob else None, s=s if sch.has_switching_function else None,
                     w=w if sch.has_switching_function else None, params=report.params,
                     options=_options_record(report, diverged_at), method=method, h=h, Ts=Ts,
@@ -95,9 +95,13 @@ def run_continuous(report: Report) -> SimResult:
     Y = np.full((n_steps // stride + 1, mdl.sys.C.shape[0]), np.nan)      # NaN after a divergence
     W = np.full(Y.shape[0], np.nan)
     status, w_prev = -1, 0.0
+    yd = np.empty(Y.shape[0])
     for k0, m in _chunks(n_steps):
         final = k0 + m == n_steps
         R = ref(np.arange(k0, k0 + m + 1) * h)
+        first = -(-k0 // stride) * stride          # the first stored step of the chunk (a slice: no gather)
+        chunk_yd = R[0, first - k0:m + (1 if final else 0):stride]
+        yd[first // stride:first // stride + chunk_yd.size] = chunk_yd
         EX = np.ascontiguousarray(np.vstack([R, np.full(m + 1, s0)]).T)
         n_draws = m + 1 if final else m
         noise = o.noise_std * rng.standard_normal(n_draws) if o.noise_std > 0 else np.zeros(n_draws)
@@ -111,7 +115,7 @@ def run_continuous(report: Report) -> SimResult:
     t = np.arange(0, n_steps + 1, stride) * h            # the steps stored, k·h exactly as with every step
     method = (f"exact LTI discretisation (expm) on h = {h:g} s: reference first-order hold, switch value "
               f"held per step ({o.switch}), friction reversals located inside the step")
-    return _result(report, t, ref, (*Y.T, W), diverged_at, method, h, None, stride * h)
+    return _result(report, t, yd, (*Y.T, W), diverged_at, method, h, None, stride * h)
 
 
 def run_sampled(report: Report) -> SimResult:
@@ -149,4 +153,5 @@ def run_sampled(report: Report) -> SimResult:
           if schemes.get(scheme).has_dob else "")
     method = (f"digital controller ({dig.discretisation}" + (f", σ {sd}" if sd else "") + dd
               + f" at Ts = {Ts:g} s), plant exact on h = {hh:g} s")
-    return _result(report, t, ref, (*XP.T, u, v, d, d_hat, s, W), diverged_at, method, hh, float(Ts), stride * hh)
+    return _result(report, t, ref(t)[0], (*XP.T, u, v, d, d_hat, s, W), diverged_at, method, hh, float(Ts),
+                   stride * hh)
