@@ -156,3 +156,28 @@ def test_dob_discretisation_is_validated_and_recorded():
     r = eh.simulate("pid+dob", 0.1, Ts=1e-3)
     assert r.options["dob_discretisation"] == "held" and "held-command" in r.method
     assert "emulation" in eh.simulate("pid+dob", 0.1, Ts=1e-3, dob_discretisation="emulation").method
+
+
+@pytest.mark.parametrize("scheme", ["pid+dob", "dob+gsmc"])
+def test_held_command_loop_equals_python_controls_discrete_interconnect(scheme):
+    # the same digital loop built with python-control: outer controller and DOB sampled apart, v = u - d_hat
+    # closed by control.interconnect in discrete time (the ZOH DOB has no direct term in v: no algebraic loop)
+    import control as ct
+    from ehdob_core import dob, model, plant
+    from ehdob_core.options import ControllerOptions
+    Ts = 1e-4
+    outer = model.outer_block(scheme, PAPER, ControllerOptions())
+    outer = ct.ss(outer.A, outer.B, outer.C[[0, 3]], outer.D[[0, 3]], inputs=outer.input_labels,
+                  outputs=["u", "s"], states=outer.state_labels, name="outer")
+    blocks = [ct.sample_system(plant.plant_ss(PAPER), Ts), ct.sample_system(outer, Ts),
+              ct.sample_system(dob.dob_ss(PAPER), Ts), ct.summing_junction(["u", "-d_hat"], "v", dt=Ts)]
+    loop = ct.interconnect(blocks, inplist=["yd", "yd1", "yd2", "yd3", "s0", "w", "fric"], outlist=["y"],
+                           check_unused=False)
+    z = np.linalg.eigvals(model.stability_matrix(loop.A, loop.state_labels))
+    rho = float(np.max(np.abs(z)))
+    assert rho == pytest.approx(eh.sampled_spectral_radius(scheme, Ts), rel=1e-12)
+
+    def distance(a, b):       # the worst-matched eigenvalue of b, relative
+        return max(np.min(np.abs(a - x)) / abs(x) for x in b)
+    assert distance(z, eh.sampled_poles(scheme, Ts)) < 1e-7
+    assert distance(z, eh.sampled_poles(scheme, Ts, dob_discretisation="emulation")) > 1e-5
