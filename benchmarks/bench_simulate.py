@@ -10,6 +10,7 @@
 """
 import argparse
 import importlib
+import os
 import statistics
 import time
 
@@ -23,12 +24,13 @@ sim = importlib.import_module("ehdob_core.simulate")   # the module (eh.simulate
 
 
 def timed(fn, repeat):
+    """(median, max, min) of ``repeat`` calls, s (the min is the least disturbed by a busy machine)."""
     out = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         fn()
         out.append(time.perf_counter() - t0)
-    return statistics.median(out), max(out)
+    return statistics.median(out), max(out), min(out)
 
 
 def clear_caches():
@@ -79,7 +81,8 @@ def main():
     t0 = time.perf_counter()
     for s in eh.SCHEMES:
         eh.simulate(s, 2.0)
-    print(f"first call (numba load/compile + model build): {time.perf_counter() - t0:.2f} s")
+    print(f"first call (numba load/compile + model build): {time.perf_counter() - t0:.2f} s; "
+          f"load average {os.getloadavg()[0]:.2f}")
 
     acc = {s: float(np.max(np.abs(eh.simulate(s, 2.0).y - eh.simulate(s, 2.0, h=sim.DEFAULT_H / 8).y[::8])))
            for s in eh.SCHEMES}
@@ -87,16 +90,17 @@ def main():
           + ", ".join(f"{s} {v:.1e} deg" for s, v in acc.items()))
 
     four = lambda: [eh.simulate(s, 2.0) for s in eh.SCHEMES]
-    med, worst = timed(four, args.repeat)
-    print(f"paper scenario, 4 schemes, 2 s, warm:               median {med * 1e3:7.1f} ms   max {worst * 1e3:7.1f} ms")
+    med, worst, best = timed(four, args.repeat)
+    print(f"paper scenario, 4 schemes, 2 s, warm:               median {med * 1e3:7.1f} ms   max {worst * 1e3:7.1f} ms"
+          f"   min {best * 1e3:7.1f} ms")
     per = {s: timed(lambda s=s: eh.simulate(s, 2.0), args.repeat)[0] for s in eh.SCHEMES}
     print("  per scheme (median): " + ", ".join(f"{s} {v * 1e3:.1f} ms" for s, v in per.items()))
 
     def four_cold():
         clear_caches()
         four()
-    medc, _ = timed(four_cold, max(3, args.repeat // 4))
-    print(f"paper scenario, 4 schemes, model cache cleared:     median {medc * 1e3:7.1f} ms")
+    medc, _, bestc = timed(four_cold, max(3, args.repeat // 4))
+    print(f"paper scenario, 4 schemes, model cache cleared:     median {medc * 1e3:7.1f} ms   min {bestc * 1e3:7.1f} ms")
 
     t0 = time.perf_counter()
     T, y_ct = python_control_pid()
