@@ -26,6 +26,7 @@ import scipy.linalg
 import scipy.optimize
 import control as ct
 
+from .blas import single_threaded
 from .discretise import exact_discretisation
 from .gsmc import equal_pole_gain
 from .measurement import DEFAULT_OBSERVER_POLES
@@ -80,6 +81,7 @@ def loop_margins(L) -> tuple[float, float, float, float]:
         return ct.margin(L)
 
 
+@single_threaded
 def noise_gain(scheme: str, signal: str, params: PaperParams = PAPER, load: str = "paper", h: float = DEFAULT_H,
                **measurement) -> float:
     """Stationary std of ``signal`` per unit std of the position-measurement noise (switching frozen).
@@ -124,6 +126,7 @@ def _log_root(fn, lo, hi, rtol, what):
                                               rtol=_RTOL)))
 
 
+@single_threaded
 def differentiator_limit(scheme: str, lo: float = 100.0, hi: float = 1e5, rtol: float = 1e-6,
                          params: PaperParams = PAPER, load: str = "paper") -> float:
     """The bandwidth ω_f of a state-variable filter, in [lo, hi], where the loop changes stability.

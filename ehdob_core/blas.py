@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import functools
 
+import numpy  # noqa: F401  (numpy's and scipy's BLAS must be loaded before the controller looks for them:
+import scipy.linalg  # noqa: F401  wheels bundle one OpenBLAS each, and a library loaded later is not limited)
 from threadpoolctl import ThreadpoolController
 
 __all__ = ["single_blas_thread", "single_threaded"]

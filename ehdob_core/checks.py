@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .blas import single_threaded
 from . import schemes
 from .dob import small_gain_margin
 from .gsmc import check_theorem1
@@ -297,6 +298,7 @@ def peak_command_problems(result) -> list:
                     float(a[i]))]
 
 
+@single_threaded
 def check(scheme: str, params: PaperParams = PAPER, options: SimOptions | None = None) -> Report:
     """Every problem of simulating ``scheme`` with ``params`` and ``options``, before simulating.
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 import control as ct
 
+from .blas import single_threaded
 from . import schemes
 from .cache import cached, read_only_ss
 from .dob import dob_ss, dob_steady_motion_state
@@ -247,6 +248,7 @@ def stability_matrix(A: np.ndarray, state_labels) -> np.ndarray:
     return np.asarray(A)[np.ix_(keep, keep)]
 
 
+@single_threaded
 def closed_loop_poles(scheme: str, params: PaperParams = PAPER, load: str = "paper",
                       derivative: str = ControllerOptions.derivative, N: float = ControllerOptions.N,
                       **measurement) -> np.ndarray:

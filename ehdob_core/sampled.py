@@ -28,6 +28,7 @@ import numpy as np
 import scipy.optimize
 import control as ct
 
+from .blas import single_threaded
 from . import schemes
 from .cache import cached, read_only_ss
 from .discretise import exact_discretisation
@@ -70,6 +71,12 @@ def _sample_block(sys, Ts, method, sigma_method):
                  states=labels, name=sys.name)
 
 
+@cached(512)
+def _sampled_dob(params: PaperParams, Ts: float, method: str) -> ct.StateSpace:
+    """The DOB of Eqs. (3)-(7) sampled at Ts (cached: the PID and the GSMC share it)."""
+    return read_only_ss(ct.sample_system(dob_block(params), Ts, method=method))
+
+
 def _held_dob_controller(scheme, params, copts, dopts):
     """Digital controller whose DOB sees the applied command: outer block and DOB sampled apart.
 
@@ -87,7 +94,7 @@ def _held_dob_controller(scheme, params, copts, dopts):
     Ts = dopts.Ts
     full = controller_block(scheme, params, copts)
     outer = _sample_block(outer_block(scheme, params, copts), Ts, dopts.discretisation, dopts.sigma)
-    dob = ct.sample_system(dob_block(controller_params(params)), Ts, method=dopts.discretisation)
+    dob = _sampled_dob(controller_params(params), Ts, dopts.discretisation)     # inputs y, v; output d_hat
     Ao, Bo, Cu, Du, Cs, Ds = outer.A, outer.B, outer.C[0], outer.D[0], outer.C[3], outer.D[3]
     Ad, Bdy, Bdv, Cd, Ddy, Ddv = dob.A, dob.B[:, 0], dob.B[:, 1], dob.C[0], dob.D[0, 0], dob.D[0, 1]
     if 1.0 + Ddv == 0.0:
@@ -170,15 +177,17 @@ def sampled_controller(scheme: str, Ts: float, params: PaperParams = PAPER,
 def _sampled_plant_ss(params: PaperParams, load: str, Ts: float) -> ct.StateSpace:
     """The plant and loads under a zero-order hold at Ts, each input column discretised on its own.
 
-    (One block exponential per input: the transition matrix then depends on
-    A and the command's column only, so the linear loads and the Coulomb
-    friction, an input of the frozen loop, give bit-identical stability
-    tests.)
+    (One block exponential, of A and the command's column only: the Coulomb
+    input enters along the same column, so its gain is that column's times
+    −M_f0/K_t, and the loads "linear" and "paper" give bit-identical
+    stability tests.)
     """
     pl = plant_ss(params, load)
-    Phi, Gv, _, _ = exact_discretisation(pl.A, pl.B[:, :1], np.zeros((pl.nstates, 0)), Ts)
-    _, Gf, _, _ = exact_discretisation(pl.A, pl.B[:, 1:], np.zeros((pl.nstates, 0)), Ts)
-    return read_only_ss(ct.ss(Phi, np.hstack([Gv, Gf]), pl.C, pl.D, Ts, inputs=pl.input_labels,
+    bv, bf = pl.B[:, 0], pl.B[:, 1]
+    Phi, Gv, _, _ = exact_discretisation(pl.A, bv.reshape(-1, 1), np.zeros((pl.nstates, 0)), Ts)
+    ratio = float(bf @ bv / (bv @ bv))       # the Coulomb term enters where v does: b_f = −(M_f0/K_t)·b
+    assert np.array_equal(bf, ratio * bv) or np.allclose(bf, ratio * bv, rtol=1e-15, atol=0)
+    return read_only_ss(ct.ss(Phi, np.hstack([Gv, ratio * Gv]), pl.C, pl.D, Ts, inputs=pl.input_labels,
                               outputs=pl.output_labels, states=pl.state_labels, name="plant sampled"))
 
 
@@ -192,6 +201,7 @@ def loop_spectral_radius(scheme: str, params: PaperParams, load: str, copts: Con
     return float(np.max(np.abs(z))), z
 
 
+@single_threaded
 def sampled_poles(scheme: str, Ts: float, params: PaperParams = PAPER, load: str = "paper",
                   derivative: str = ControllerOptions.derivative, N: float = ControllerOptions.N,
                   discretisation: str = DIGITAL_DEFAULTS["discretisation"],
@@ -239,6 +249,7 @@ def _first_root_on_log_grid(fn, lo, hi, rtol, n_scan, what):
     return float(np.exp(scipy.optimize.brentq(lambda lx: fn(np.exp(lx)), a, b, xtol=rtol, rtol=4 * np.finfo(float).eps)))
 
 
+@single_threaded
 def critical_sample_time(scheme: str, params: PaperParams = PAPER, load: str = "paper", lo: float = 1e-7,
                          hi: float = 0.1, rtol: float = 1e-4, n_scan: int = 61, **kw) -> float:
     """Longest Ts below which the sampled loop is stable: the first root of ρ(Ts) = 1.
@@ -274,6 +285,7 @@ def sampled_loop(scheme: str, Ts: float, params: PaperParams = PAPER, load: str 
                            outputs=LOOP_OUTPUTS, name=f"{ctrl.name} loop")
 
 
+@single_threaded
 def in_layer_spectral_radius(scheme: str, Ts: float, phi: float, params: PaperParams = PAPER,
                              load: str = "paper", **options) -> float:
     """Spectral radius of the sampled loop *inside* the boundary layer, where w = s/φ is linear.
@@ -293,6 +305,7 @@ def in_layer_spectral_radius(scheme: str, Ts: float, phi: float, params: PaperPa
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
+@single_threaded
 def critical_boundary_layer(scheme: str, Ts: float, params: PaperParams = PAPER, *, lo: float = 1e-6,
                             hi: float = 1e6, rtol: float = 1e-4, **options) -> float:
     """Smallest φ whose in-layer sampled loop is stable: ρ_in(φ) = 1 by brentq on log φ.

@@ -302,3 +302,13 @@ def test_checks_is_what_every_caller_uses():
             for needle in ("sampled_spectral_radius(", "small_gain_margin(", "check_theorem1(", "closed_loop_poles("):
                 assert needle not in src, f"{name} calls {needle} itself"
     assert checks.check is eh.check
+
+
+def test_one_blas_thread_limits_every_loaded_blas():
+    # numpy and scipy wheels bundle one OpenBLAS each: the limit must reach both (a controller created before
+    # scipy.linalg was imported missed scipy's, and small expm/eig calls ran 10x slower on a busy machine)
+    from threadpoolctl import threadpool_info
+    from ehdob_core.blas import single_blas_thread
+    with single_blas_thread():
+        threads = [d["num_threads"] for d in threadpool_info() if d["user_api"] == "blas"]
+    assert threads and all(n == 1 for n in threads), threads
