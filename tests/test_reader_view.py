@@ -102,7 +102,7 @@ def _tiny_book(dest: Path, with_setup: bool) -> Path:
     (book / "intro.md").write_text("# Tiny book\n\nOne chapter.\n", encoding="utf8")
     (book / "notebooks").mkdir()
     setup = "from ehdob_core import chapter\nchapter.setup()" if with_setup else "print('no chapter.setup()')"
-    nb = {"cells": [{"cell_type": "markdown", "id": "t", "metadata": {}, "source": "# Tiny\n\nSee {numref}`fig-tiny-sine`."},
+    nb = {"cells": [{"cell_type": "markdown", "id": "t", "metadata": {}, "source": "# Tiny\n\nA sine wave (a reference to it would fail the build when it is missing)."},
                     {"cell_type": "code", "execution_count": None, "outputs": [], "id": "s", "metadata": {},
                      "source": setup},
                     FIGURE_CELL],
