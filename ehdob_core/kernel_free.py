@@ -286,18 +286,15 @@ def slider_html(axes: Sequence[Axis], frames: Sequence[Frame], *, title: str | N
     controls = []
     for k, (a, cur) in enumerate(zip(axes, start)):
         sid = f"{uid}-s{k}"
+        # label | slider | readout: three grid columns, so the sliders of several axes line up
         controls.append(
-            '<div class="ehdob-kf-control" style="display:flex;align-items:center;gap:.6em;margin:.2em 0;'
-            'flex-wrap:wrap">'
-            f'<label for="{sid}" style="min-width:7em">{esc(a.label)}{f" ({esc(a.unit)})" if a.unit else ""}'
-            '</label>'
+            f'<label for="{sid}">{esc(a.label)}{f" ({esc(a.unit)})" if a.unit else ""}</label>'
             f'<input type="range" id="{sid}" class="ehdob-kf-slider ehdob-frame-slider" data-axis="{k}" '
             f'min="0" max="{len(a) - 1}" step="1" value="{cur}" '
-            f'aria-valuetext="{esc(a.valuetext(cur))}" style="flex:1 1 12em;max-width:22em" '
+            f'aria-valuetext="{esc(a.valuetext(cur))}" style="width:100%;margin:0" '
             'data-lm-suppress-shortcuts="true">'
-            f'<output for="{sid}" class="ehdob-kf-value ehdob-frame-value" style="min-width:5em;'
-            f'font-variant-numeric:tabular-nums">{esc(a.valuetext(cur))}</output>'
-            '</div>')
+            f'<output for="{sid}" class="ehdob-kf-value ehdob-frame-value" style="min-width:4.5em;'
+            f'font-variant-numeric:tabular-nums">{esc(a.valuetext(cur))}</output>')
     if f0.html is not None:
         body0, body_cls = f0.html, "ehdob-kf-html"
     else:
@@ -310,7 +307,8 @@ def slider_html(axes: Sequence[Axis], frames: Sequence[Frame], *, title: str | N
         f'style="border:1px solid #ccc;border-radius:6px;padding:.6em .8em;margin:.5em 0;max-width:{esc(max_width)}">',
         f'<div id="{uid}-title" class="ehdob-kf-title" style="font-weight:600;margin-bottom:.3em">'
         f'{esc(title or "Precomputed figure: move the sliders")}</div>',
-        f'<div class="ehdob-kf-controls">{"".join(controls)}</div>',
+        '<div class="ehdob-kf-controls" style="display:grid;grid-template-columns:max-content minmax(6em,22em) '
+        f'max-content;gap:.25em .7em;align-items:center;margin:.2em 0">{"".join(controls)}</div>',
         f'<img class="ehdob-kf-img ehdob-frame-img" src="{sources[frame_src[i0]]}" alt="{esc(f0.alt)}" '
         'style="width:100%;height:auto;display:block;margin:.4em 0">',
         f'<div class="ehdob-kf-status ehdob-frame-label" role="status" aria-live="polite" aria-atomic="true" '

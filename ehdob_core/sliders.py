@@ -54,10 +54,11 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from .gsmc import PAPER_LQR_Q
 from .params import PAPER
 
 __all__ = ["SliderSpec", "SLIDERS", "spec", "widget", "frame_values", "frame_axis", "format_value",
-           "LQR_Q23_PAPER", "series"]
+           "series"]
 
 
 def series(lo: float, hi: float, mantissas: Sequence[float] = (1, 2, 5)) -> tuple[float, ...]:
@@ -228,15 +229,6 @@ def _k_preset_spec() -> SliderSpec:
         _formatter=lambda v: short.get(v, presets[v][0] if v in presets else str(v)))
 
 
-#: The LQR weights q₂ = q₃ that, with q₁ = 0.1 and R = 1, reproduce every
-#: printed digit of the paper's k (found in chapter 03 by a least-squares fit;
-#: k₁ = √(q₁/R) exactly).
-LQR_Q23_PAPER = (0.01, 0.01)
-
-#: q₁ of the LQR design behind the paper's k: k₁ = √(q₁/R), rounded to the one
-#: significant digit the fit of chapter 03 finds (0.3162² = 0.09998).
-_Q1_PAPER = float(f"{PAPER.k[0] ** 2:.1g}")
-
 _TAU_SERIES = series(1e-4, 0.3, (1, 1.5, 2, 3, 5, 7))
 _MS = 1e3
 
@@ -261,11 +253,12 @@ def _build() -> dict[str, SliderSpec]:
         source="default PAPER.q (Sec. 4); up to 8 V, above the friction jump 2·M_f0/K_t = 6 V, so that "
                "q > |d̃| can be tried"))
     add(SliderSpec(
-        name="lqr_q1", symbol="LQR weight q₁", unit="", kind="series", default=_Q1_PAPER,
-        values=series(1e-8, 1e5), frames=(0.01, _Q1_PAPER, 1.0, 10.0, 100.0, 1e3, 1e4, 1e5),
+        name="lqr_q1", symbol="LQR weight q₁", unit="", kind="series", default=PAPER_LQR_Q[0],
+        values=series(1e-8, 1e5), frames=(0.01, PAPER_LQR_Q[0], 1.0, 10.0, 100.0, 1e3, 1e4, 1e5),
         meaning="weight of the squared position error in the LQR design of k (Q = diag(q₁, q₂, q₃))",
-        source="default: the q₁ behind the paper's k (k₁ = √(q₁/R), chapter 03); 1-2-5 per decade"))
-    for i, d in ((2, LQR_Q23_PAPER[0]), (3, LQR_Q23_PAPER[1])):
+        source="default: ehdob_core.gsmc.PAPER_LQR_Q, the weights behind the paper's k (chapter 03); "
+               "1-2-5 per decade"))
+    for i, d in ((2, PAPER_LQR_Q[1]), (3, PAPER_LQR_Q[2])):
         add(SliderSpec(
             name=f"lqr_q{i}", symbol=f"LQR weight q{'₂₃'[i - 2]}", unit="", kind="series", default=d,
             values=series(1e-8, 1e5), frames=(d,),
