@@ -111,3 +111,138 @@ def test_unknown_slider_suggests_the_name():
         sliders.spec("taus")
     with pytest.raises(TypeError):
         sliders.spec(3)
+
+
+# =========================================================================== explorers
+from ehdob_core import dob, explorers  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def dob_explorer():
+    return explorers.DobTauExplorer()
+
+
+@pytest.fixture(scope="module")
+def gsmc_explorer():
+    return explorers.GsmcExplorer()
+
+
+@pytest.mark.parametrize("tau", [1e-4, 0.003, 0.015, 0.3])
+def test_dob_explorer_matches_the_interconnected_loop(dob_explorer, tau):
+    out = dob_explorer.update(tau=tau)
+    w = dob_explorer.w
+    sel = slice(None, None, 50)
+    if tau >= 1e-3:
+        _, g_dy = dob.loop_transfer_functions(params=eh.PAPER.replace(tau=tau))     # control.interconnect
+        ref = np.squeeze(g_dy(1j * w[sel]))
+        assert np.allclose(out["g_dy"][sel], ref, rtol=1e-6, atol=0)
+    if tau <= 0.015:
+        # low-frequency asymptote G_DY ≈ 6 K_an τ² s (chapter 02).  At τ = 0.1 ms the interconnected
+        # state-space loop (terms in 1/τ⁴) is off by a few % there; Eq. (5) on Q(jω) is not.
+        # (next terms: -(10/3)τs from 1 - Q, 2ξs/ω from G_p)
+        w_lo = w[0]
+        assert out["g_dy"][0] / (6 * eh.PAPER.K_an * tau**2 * 1j * w_lo) == pytest.approx(1, abs=1e-3 + 4 * tau * w_lo)
+    assert np.allclose(out["Q"][sel], np.squeeze(dob.q_filter(tau)(1j * w[sel])), rtol=1e-12)
+    assert out["small_gain"] == dob.small_gain_margin(eh.PAPER.replace(tau=tau))
+    # the noise gain of Q G_n^-1 is C(4,3)/(K_an ω_hn² τ³) (chapter 02, exercise 1)
+    p = eh.PAPER
+    assert math.isclose(out["noise_gain"], 4 / (p.K_an * p.omega_hn**2 * tau**3), rel_tol=1e-9)
+    # what is drawn is what was computed
+    assert np.array_equal(dob_explorer.l_q.get_ydata(), np.abs(out["Q"]))
+    assert dob_explorer.suptitle.get_text() == out["text"] and sliders.format_value("tau", tau) in out["text"]
+
+
+@pytest.mark.parametrize("tau", [1e-4, 3e-4, 1e-3, 0.015])
+def test_dob_explorer_keeps_the_roll_off_in_view(dob_explorer, tau):
+    out = dob_explorer.update(tau=tau)
+    lo, hi = dob_explorer.axes[0].get_xlim()
+    assert hi == out["w_max"] >= 1e4 and hi >= 100 / tau
+    in_view = dob_explorer.w <= hi
+    # |Q| has fallen below 1e-5 inside the plotted range: the roll-off is visible
+    assert np.min(np.abs(out["Q"][in_view])) < 1e-5
+
+
+def test_explorer_figure_is_created_once_and_backgrounds_are_reused(dob_explorer):
+    fig, lines = dob_explorer.fig, [len(a.lines) for a in dob_explorer.axes]
+    dob_explorer.update(tau=0.015)
+    n = dob_explorer.full_redraws
+    for tau in (0.02, 0.03, 0.015, 0.05):          # same axis limits: blits only
+        dob_explorer.update(tau=tau)
+    assert dob_explorer.full_redraws == n
+    assert dob_explorer.fig is fig and [len(a.lines) for a in dob_explorer.axes] == lines
+    png = dob_explorer.update(tau=0.1)["png"]
+    assert png.startswith(b"\x89PNG") and png != dob_explorer.update(tau=0.2)["png"]
+
+
+def test_gsmc_explorer_matches_a_direct_simulation(gsmc_explorer):
+    out = gsmc_explorer.update(lqr_q1=0.1, q=0.5)
+    assert np.max(np.abs(np.asarray(out["k"]) - np.asarray(FIELD_DEFAULTS["k"]))) < 5e-5
+    direct = eh.simulate("dob+gsmc", t_final=2.0, params=eh.PAPER.replace(k=out["k"], q=0.5))
+    assert out["rms_late"] == pytest.approx(direct.rms(1.0, 2.0), rel=1e-12)
+    # min/max decimation keeps the extremes of the simulated error
+    assert gsmc_explorer.l_e.get_ydata().max() == pytest.approx(direct.e.max(), rel=1e-12)
+    assert gsmc_explorer.l_e.get_ydata().min() == pytest.approx(direct.e.min(), rel=1e-12)
+    assert np.allclose(out["poles"], np.linalg.eigvals(gsmc.closed_loop_matrix(eh.PAPER.replace(k=out["k"]))))
+
+
+def test_gsmc_explorer_faster_poles_track_better_and_q_reuses_the_prediction(gsmc_explorer):
+    slow = gsmc_explorer.update(lqr_q1=0.1, q=0.5)
+    fast = gsmc_explorer.update(lqr_q1=1000.0)
+    assert fast["rms_late"] < slow["rms_late"]                 # chapter 03's conclusion
+    other_q = gsmc_explorer.update(q=2.0)
+    assert other_q["e_pred"] is fast["e_pred"]                 # the prediction depends on k only
+    assert other_q["rms_late"] != fast["rms_late"]
+
+
+def test_gsmc_explorer_shows_a_failed_run_instead_of_raising(monkeypatch):
+    ex = explorers.GsmcExplorer()
+
+    def boom(*args, **kwargs):
+        raise eh.SimulationDiverged("test divergence")
+
+    monkeypatch.setattr(explorers, "simulate", boom)
+    out = ex.update(q=3.0)
+    assert out["ok"] is False and "diverged" in out["text"] and "test divergence" in ex.msg.get_text()
+    assert len(ex.l_e.get_xdata()) == 0
+
+
+def test_unknown_setting_is_a_type_error_with_a_suggestion(dob_explorer):
+    with pytest.raises(TypeError, match="did you mean 'tau'"):
+        dob_explorer.update(taus=0.01)
+    with pytest.raises(ValueError, match="tau"):
+        dob_explorer.update(tau=-1.0)
+
+
+def test_widgets_drive_the_explorer(dob_explorer):
+    ui = dob_explorer.ui
+    slider = dob_explorer._controls["tau"]
+    assert slider.value == dob_explorer.values["tau"] and slider.continuous_update is False
+    before = dob_explorer._image.value
+    slider.value = sliders.spec("tau").values[0]
+    assert dob_explorer.values["tau"] == sliders.spec("tau").values[0]
+    assert dob_explorer._image.value != before and "0.1 ms" in dob_explorer._readout.value
+    assert ui.children[-2] is dob_explorer._image
+
+
+def test_kernel_free_frames_follow_the_slider_specs(gsmc_explorer):
+    from ehdob_core import kernel_free as kf
+
+    grid = {"lqr_q1": (0.1, 10.0), "q": (0.0, 0.5)}
+    saved = dict(gsmc_explorer.values)
+    block = gsmc_explorer.kernel_free(grid)
+    assert gsmc_explorer.values == saved
+    assert len(block.frames) == 4 and [a.name for a in block.axes] == ["lqr_q1", "q"]
+    assert block.axes[1].labels == ("0", "0.5") and block.axes[1].unit == "V"
+    for point, frame in zip(kf.grid_points(block.axes), block.frames):
+        assert f"q₁ = {sliders.format_value('lqr_q1', point['lqr_q1'])}" in frame.alt
+        assert f"q = {sliders.format_value('q', point['q'])}" in frame.alt
+    # one y-range per q₁: the two q frames of a gain share their axes, and so their pixel size
+    assert 'data-ehdob-frames="4"' in block.html
+    assert block.nbytes < kf.DEFAULT_BUDGET_BYTES
+
+
+def test_dob_kernel_free_default_grid(dob_explorer):
+    block = dob_explorer.kernel_free()
+    assert block.axes[0].values == sliders.frame_values("tau")
+    assert len({f.image for f in block.frames}) == len(block.frames)
+    assert 'aria-valuetext="15 ms"' in block.html                  # starts at the paper's τ
