@@ -51,46 +51,13 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator, NullLocator
 
 from . import dob, gsmc, kernel_free, plant, schemes, sliders
+from .sliders import KEYBOARD_JS, keyboard_fix
 from .params import PAPER, PaperParams
 from .reference import SineReference
 from .simulate import SimulationDiverged, simulate, single_blas_thread
 
 __all__ = ["Explorer", "DobTauExplorer", "GsmcExplorer", "dob_tau_explorer", "gsmc_explorer",
            "KEYBOARD_JS", "keyboard_fix"]
-
-
-# ---------------------------------------------------------------------------
-# keyboard: Notebook 7 takes arrow keys in command mode before the slider does
-# ---------------------------------------------------------------------------
-#: Installed once per page with the live widgets.  JupyterLab and Notebook 7 run
-#: their keyboard shortcuts from a keydown listener on ``document``; Notebook 7
-#: registers it in the *capture* phase, so a command-mode shortcut (ArrowUp /
-#: ArrowDown: select the neighbouring cell) takes the key before the focused
-#: slider and calls preventDefault.  Lumino's shortcut matcher skips events
-#: whose target has an ancestor with ``data-lm-suppress-shortcuts``; this
-#: listener (capture phase on ``window``, which runs before ``document``) puts
-#: that attribute on an ipywidgets slider the moment a key is pressed in it.
-KEYBOARD_JS = r"""
-(function () {
-  if (window.__ehdobSliderKeys) { return; }
-  window.__ehdobSliderKeys = true;
-  window.addEventListener("keydown", function (ev) {
-    var t = ev.target;
-    if (!t || !t.closest) { return; }
-    var box = t.closest(".widget-slider, .jupyter-widget-slider, .noUi-target");
-    if (box && !box.hasAttribute("data-lm-suppress-shortcuts")) {
-      box.setAttribute("data-lm-suppress-shortcuts", "true");
-    }
-  }, true);
-})();
-"""
-
-
-def keyboard_fix():
-    """An ``IPython.display.Javascript`` that keeps arrow keys in ipywidgets sliders (see :data:`KEYBOARD_JS`)."""
-    from IPython.display import Javascript
-
-    return Javascript(KEYBOARD_JS)
 
 
 # ---------------------------------------------------------------------------

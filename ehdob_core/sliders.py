@@ -36,6 +36,10 @@ Functions
     live slider.
 :func:`format_value`
     "15 ms", "0.5 V": the readout of a value.
+:func:`keyboard_fix`
+    Display it once on a notebook page with sliders: the arrow keys then move
+    a focused slider in Notebook 7 too (its command mode takes them otherwise;
+    see :data:`KEYBOARD_JS`).
 
 Examples
 --------
@@ -58,7 +62,7 @@ from .gsmc import PAPER_LQR_Q
 from .params import PAPER
 
 __all__ = ["SliderSpec", "SLIDERS", "spec", "widget", "frame_values", "frame_axis", "format_value",
-           "series"]
+           "series", "KEYBOARD_JS", "keyboard_fix"]
 
 
 def series(lo: float, hi: float, mantissas: Sequence[float] = (1, 2, 5)) -> tuple[float, ...]:
@@ -431,3 +435,41 @@ def widget(name: str, value=None, *, description: str | None = None, width: str 
     if sp.kind == "choice":
         return W.Dropdown(options=options, value=value, **common)
     return W.SelectionSlider(options=options, value=value, continuous_update=False, **common)
+
+
+# ---------------------------------------------------------------------------
+# keyboard: Notebook 7 takes arrow keys in command mode before the slider does
+# ---------------------------------------------------------------------------
+#: Installed once per page with the live widgets.  JupyterLab and Notebook 7 run
+#: their keyboard shortcuts from a keydown listener on ``document``; Notebook 7
+#: registers it in the *capture* phase, so a command-mode shortcut (ArrowUp /
+#: ArrowDown: select the neighbouring cell; ArrowLeft / ArrowRight are swallowed
+#: too) takes the key before the focused slider handle and calls preventDefault
+#: and stopPropagation.  Lumino's shortcut matcher walks from the event target up
+#: and gives up at the first element carrying ``data-lm-suppress-shortcuts``;
+#: since the focused handle itself matches the command-mode selector
+#: (``... :focus``), the attribute must be on the handle.  This listener
+#: (capture phase on ``window``, which runs before any listener on ``document``)
+#: puts it on every ipywidgets slider handle (and its slider) the moment a key
+#: is pressed there, so even the first key press reaches the slider.
+KEYBOARD_JS = r"""
+(function () {
+  if (window.__ehdobSliderKeys) { return; }
+  window.__ehdobSliderKeys = true;
+  window.addEventListener("keydown", function (ev) {
+    var t = ev.target;
+    if (!t || !t.closest) { return; }
+    var box = t.closest(".widget-slider, .jupyter-widget-slider");
+    if (!box) { return; }
+    if (!t.hasAttribute("data-lm-suppress-shortcuts")) { t.setAttribute("data-lm-suppress-shortcuts", "true"); }
+    if (!box.hasAttribute("data-lm-suppress-shortcuts")) { box.setAttribute("data-lm-suppress-shortcuts", "true"); }
+  }, true);
+})();
+"""
+
+
+def keyboard_fix():
+    """An ``IPython.display.Javascript`` that keeps arrow keys in ipywidgets sliders (see :data:`KEYBOARD_JS`)."""
+    from IPython.display import Javascript
+
+    return Javascript(KEYBOARD_JS)
