@@ -91,6 +91,11 @@ def _keep_limits(current, wanted, fill: float = 0.5):
 class Explorer:
     """Base class: a figure created once, blitted updates, PNG bytes, widgets, kernel-free frames.
 
+    ``view="image"`` shows the PNG in an ``ipywidgets.Image`` (the default: one
+    message per update, the browser swaps the image's source); ``view="output"``
+    displays it in an ``ipywidgets.Output`` instead (clear + display, as
+    ``ipywidgets.interactive`` does).
+
     Subclasses set :attr:`controls` (names of :data:`ehdob_core.sliders.SLIDERS`)
     and implement ``_build(fig)``, ``_compute(**values)`` (numbers and arrays,
     no drawing) and ``_draw(result)`` (set the dynamic artists; return the
@@ -106,7 +111,12 @@ class Explorer:
     #: static backgrounds kept (one per set of axis limits; ~1.5 MB each at the default size)
     MAX_BACKGROUNDS = 12
 
-    def __init__(self, *, dpi: float = 80, figsize=(11.0, 4.0), png_compress_level: int = 1, **values):
+    def __init__(self, *, dpi: float = 80, figsize=(11.0, 4.0), png_compress_level: int = 1,
+                 view: str = "image", **values):
+        if view not in ("image", "output"):
+            raise ValueError(f"view must be 'image' (an ipywidgets.Image) or 'output' (an Output widget), "
+                             f"got {view!r}")
+        self.view = view
         self._check_names(values)
         self.values = {name: sliders.spec(name).default for name in self.controls}
         self.values.update(values)
@@ -173,7 +183,7 @@ class Explorer:
                       timing=dict(compute=t1 - t0, draw=t2 - t1, encode=t3 - t2, total=t3 - t0))
         self.last = result
         if self._image is not None:
-            self._image.value = self.png
+            self._show_png()
             self._readout.value = self._readout_html(result)
         return result
 
@@ -227,7 +237,8 @@ class Explorer:
             import ipywidgets as W
 
             controls = {name: sliders.widget(name, self.values[name]) for name in self.controls}
-            self._image = W.Image(format="png", layout=W.Layout(width="100%", max_width=f"{self._px_width()}px"))
+            layout = W.Layout(width="100%", max_width=f"{self._px_width()}px")
+            self._image = W.Image(format="png", layout=layout) if self.view == "image" else W.Output(layout=layout)
             self._readout = W.HTML()
             for name, w in controls.items():
                 w.observe(lambda change, name=name: self._on_change(name, change), names="value")
@@ -238,6 +249,16 @@ class Explorer:
             self._ui = W.VBox(parts + [self._image, self._readout])
             self.update()
         return self._ui
+
+    def _show_png(self):
+        if self.view == "image":
+            self._image.value = self.png
+        else:                                   # the slower alternative, kept for the benchmark
+            from IPython.display import Image, display
+
+            with self._image:
+                self._image.clear_output(wait=True)
+                display(Image(self.png, format="png"))
 
     def _px_width(self) -> int:
         return int(round(self.fig.get_figwidth() * self.dpi))

@@ -444,25 +444,31 @@ def widget(name: str, value=None, *, description: str | None = None, width: str 
 #: their keyboard shortcuts from a keydown listener on ``document``; Notebook 7
 #: registers it in the *capture* phase, so a command-mode shortcut (ArrowUp /
 #: ArrowDown: select the neighbouring cell; ArrowLeft / ArrowRight are swallowed
-#: too) takes the key before the focused slider handle and calls preventDefault
-#: and stopPropagation.  Lumino's shortcut matcher walks from the event target up
-#: and gives up at the first element carrying ``data-lm-suppress-shortcuts``;
-#: since the focused handle itself matches the command-mode selector
-#: (``... :focus``), the attribute must be on the handle.  This listener
-#: (capture phase on ``window``, which runs before any listener on ``document``)
-#: puts it on every ipywidgets slider handle (and its slider) the moment a key
-#: is pressed there, so even the first key press reaches the slider.
+#: too) takes the key before the focused slider handle or drop-down and calls
+#: preventDefault and stopPropagation.  Lumino's shortcut matcher walks from the
+#: event target up and gives up at the first element carrying
+#: ``data-lm-suppress-shortcuts``; the focused control itself matches the
+#: command-mode selector (``... :focus``), so the attribute must be on the
+#: control.  This listener (capture phase on ``window``, which runs before any
+#: listener on ``document``) sets it on the focused ipywidgets control for the
+#: navigation keys only (arrows, PageUp/PageDown, Home/End, no modifier) and
+#: removes it for every other key, so Shift+Enter, Esc and the other
+#: shortcuts keep working while a slider has the focus.
 KEYBOARD_JS = r"""
 (function () {
   if (window.__ehdobSliderKeys) { return; }
   window.__ehdobSliderKeys = true;
+  var NAV = {ArrowUp: 1, ArrowDown: 1, ArrowLeft: 1, ArrowRight: 1, PageUp: 1, PageDown: 1, Home: 1, End: 1};
+  var CONTROLS = ".widget-slider, .jupyter-widget-slider, .widget-dropdown, .widget-select, .widget-radio, " +
+                 ".widget-toggle-buttons";
   window.addEventListener("keydown", function (ev) {
     var t = ev.target;
-    if (!t || !t.closest) { return; }
-    var box = t.closest(".widget-slider, .jupyter-widget-slider");
-    if (!box) { return; }
-    if (!t.hasAttribute("data-lm-suppress-shortcuts")) { t.setAttribute("data-lm-suppress-shortcuts", "true"); }
-    if (!box.hasAttribute("data-lm-suppress-shortcuts")) { box.setAttribute("data-lm-suppress-shortcuts", "true"); }
+    if (!t || !t.closest || !t.closest(CONTROLS)) { return; }
+    if (NAV[ev.key] && !ev.ctrlKey && !ev.metaKey && !ev.altKey) {
+      t.setAttribute("data-lm-suppress-shortcuts", "true");
+    } else {
+      t.removeAttribute("data-lm-suppress-shortcuts");
+    }
   }, true);
 })();
 """

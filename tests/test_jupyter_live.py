@@ -1,0 +1,435 @@
+"""The chapters' live sliders in a real Jupyter server, driven like an instructor drives them.
+
+A Jupyter server (JupyterLab 4 and Notebook 7 from this venv; random port,
+token, ``--allow-root``, ``--no-browser``, every Jupyter directory private to
+the test) serves copies of the real chapter notebooks 02, 03 and 05.  Headless
+Debian chromium (the browser of ``tests/browser_support.py``) opens each one —
+chapters 02 and 05 in Notebook 7, chapter 03 in JupyterLab — runs all cells,
+then moves every slider of each explorer with the keyboard (arrow keys on the
+focused handle) and with the mouse (dragging the handle), and the dashboard's k
+drop-down with both; after every move the slider's value and the figure's
+pixels must have changed, and no cell may have raised.
+
+The browser time from the key press / mouse release to the new image (the
+``src`` of the figure's ``<img>`` changing, or a new ``<img>`` in the cell) is
+recorded and written to ``tests/artifacts/jupyter_live.json`` with its
+medians; nothing about time is asserted.
+
+Environment: ``EHDOB_LIVE_NOTEBOOKS`` (a folder of chapter notebooks to use
+instead of ``notebooks/``, e.g. edited copies), ``EHDOB_LIVE_FRONTEND``
+(``lab`` or ``notebook``: open every chapter in that front end),
+``EHDOB_LIVE_KEEP`` (keep the server's log in ``tests/artifacts``).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+import browser_support as bs
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOKS = Path(os.environ.get("EHDOB_LIVE_NOTEBOOKS", ROOT / "notebooks"))
+#: chapter → front end that opens it (both front ends are exercised; Notebook 7 is the one
+#: whose command mode used to take the arrow keys)
+CHAPTERS = {
+    "02-disturbance-observer": "notebook",
+    "03-global-sliding-mode": "lab",
+    "05-interactive-tuning": "notebook",
+}
+if os.environ.get("EHDOB_LIVE_FRONTEND") in ("lab", "notebook"):      # one front end for all
+    CHAPTERS = dict.fromkeys(CHAPTERS, os.environ["EHDOB_LIVE_FRONTEND"])
+RUN_ALL_TIMEOUT = 300.0
+UPDATE_TIMEOUT = 30.0
+KEY_PRESSES = 2          # per slider, then one mouse drag
+TIMINGS: dict = {}
+
+
+# =============================================================================== server
+@dataclass
+class Server:
+    url: str
+    token: str
+    root: Path
+    log: Path
+
+    def page(self, name: str, frontend: str) -> str:
+        path = f"notebooks/{name}.ipynb" if frontend == "notebook" else f"lab/tree/{name}.ipynb"
+        return f"{self.url}{path}?token={self.token}"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _shutdown_kernels(url: str, token: str) -> None:
+    """Ask the server to stop its kernels (then the server itself stops at once)."""
+    try:
+        kernels = json.load(urllib.request.urlopen(f"{url}api/kernels?token={token}", timeout=5))
+        for k in kernels:
+            req = urllib.request.Request(f"{url}api/kernels/{k['id']}?token={token}", method="DELETE")
+            urllib.request.urlopen(req, timeout=10)
+    except OSError:
+        pass
+
+
+def _settings(settings_dir: Path) -> None:
+    """Lab/Notebook settings of the test: every cell in the DOM, no news pop-up."""
+    for rel, data in {
+        "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
+        "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
+                                                                            "checkForUpdates": False},
+    }.items():
+        f = settings_dir / rel
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_text(json.dumps(data))
+
+
+@pytest.fixture(scope="module")
+def jupyter_server(tmp_path_factory, chromium):
+    """A Jupyter server over copies of chapters 02, 03, 05 (module scope; stopped afterwards)."""
+    base = tmp_path_factory.mktemp("jupyter-live")
+    root = base / "root"
+    root.mkdir()
+    for name in CHAPTERS:
+        src = NOTEBOOKS / f"{name}.ipynb"
+        assert src.is_file(), f"{src} is missing"
+        shutil.copy(src, root / src.name)
+    home = base / "home"
+    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(home / "config"), JUPYTER_DATA_DIR=str(home / "data"),
+               JUPYTER_RUNTIME_DIR=str(home / "runtime"), JUPYTERLAB_SETTINGS_DIR=str(home / "lab-settings"),
+               JUPYTERLAB_WORKSPACES_DIR=str(home / "workspaces"), IPYTHONDIR=str(home / "ipython"),
+               MPLCONFIGDIR=str(home / "mpl"), JUPYTER_PLATFORM_DIRS="1")
+    env.pop("MPLBACKEND", None)
+    _settings(home / "lab-settings")
+    port, token = _free_port(), secrets.token_hex(16)
+    log = base / "server.log"
+    cmd = [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1", f"--port={port}",
+           "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}",
+           "--LabApp.expose_app_in_browser=True", "--JupyterNotebookApp.expose_app_in_browser=True",
+           "--ServerApp.disable_check_xsrf=False"]
+    with open(log, "w") as fh:
+        proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=fh, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}/"
+    try:
+        deadline = time.monotonic() + 90
+        while True:
+            try:
+                urllib.request.urlopen(f"{url}api/status?token={token}", timeout=2)
+                break
+            except OSError:
+                if proc.poll() is not None or time.monotonic() > deadline:
+                    pytest.fail(f"the Jupyter server did not start:\n{log.read_text()[-3000:]}", pytrace=False)
+                time.sleep(0.3)
+        yield Server(url=url, token=token, root=root, log=log)
+    finally:
+        _shutdown_kernels(url, token)
+        proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+        if os.environ.get("EHDOB_LIVE_KEEP"):
+            bs.ARTIFACTS.mkdir(parents=True, exist_ok=True)
+            shutil.copy(log, bs.ARTIFACTS / "jupyter_live_server.log")
+
+
+# =============================================================================== page helpers
+# the notebook panel of a chapter, found by path (the shell's "current widget" follows the
+# keyboard focus, which a headless tab does not always have)
+_PANEL = """
+const a = window.jupyterapp;
+let w = null;
+if (a && a.shell) for (const x of a.shell.widgets('main'))
+  if (x.context && x.context.path && x.context.path.endsWith(arguments[0] + '.ipynb')) { w = x; break; }
+"""
+
+_APP_READY = _PANEL + """
+const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;
+return k ? k.status : null;
+"""
+
+_RUN_ALL = _PANEL + """
+a.shell.activateById(w.id);
+w.content.activate();
+return a.commands.execute('notebook:run-all-cells');
+"""
+
+_MODEL = _PANEL + """
+const nb = w.context.model.toJSON();
+const code = nb.cells.filter(c => c.cell_type === 'code');
+const errors = [];
+code.forEach((c, i) => (c.outputs || []).forEach(o => {
+  if (o.output_type === 'error') errors.push(`cell ${i}: ${o.ename}: ${String(o.evalue).slice(0, 300)}`);
+}));
+return {status: w.sessionContext.session.kernel.status, n: code.length,
+        done: code.filter(c => c.execution_count !== null).length, errors: errors};
+"""
+
+# timing probes: the moment of the key press / mouse release / drop-down change, and every
+# later change of an <img> in the watched cell (a new src, or a new <img> element)
+_PROBE = """
+if (!window.__ehdobT) {
+  const T = window.__ehdobT = {t0: null, changes: [], cell: null, obs: null};
+  const mark = e => { if (T.cell && T.cell.contains(e.target)) { T.t0 = performance.now(); T.changes = []; } };
+  window.addEventListener('keydown', mark, true);
+  window.addEventListener('pointerup', mark, true);
+  window.addEventListener('mouseup', mark, true);
+  T.watch = cell => {
+    if (T.obs) T.obs.disconnect();
+    T.cell = cell; T.t0 = null; T.changes = [];
+    T.obs = new MutationObserver(muts => {
+      const now = performance.now();
+      for (const m of muts) {
+        if (m.type === 'attributes' && m.target.tagName === 'IMG') { T.changes.push(now); return; }
+        if (m.type === 'childList') for (const n of m.addedNodes)
+          if (n.nodeType === 1 && (n.tagName === 'IMG' || n.querySelector('img'))) { T.changes.push(now); return; }
+      }
+    });
+    T.obs.observe(cell, {subtree: true, childList: true, attributes: true, attributeFilter: ['src']});
+  };
+}
+window.__ehdobT.watch(arguments[0]);
+"""
+
+_LATENCY = """
+const T = window.__ehdobT;
+if (T.t0 === null) return null;
+const after = T.changes.filter(t => t >= T.t0);
+return after.length ? after[0] - T.t0 : null;
+"""
+
+# the cells holding live controls next to a figure
+_CONTROL_CELLS = """
+return Array.from(document.querySelectorAll('.jp-CodeCell')).filter(c =>
+  c.querySelector('.jp-OutputArea .widget-slider') && c.querySelector('.jp-OutputArea img'));
+"""
+
+
+def _open(driver, server: Server, name: str, frontend: str) -> None:
+    """Load the notebook in the current tab and wait for its kernel."""
+    driver.get(server.page(name, frontend))
+    deadline = time.monotonic() + 90
+    while driver.execute_script(_APP_READY, name) != "idle":
+        if time.monotonic() > deadline:
+            bs.ARTIFACTS.mkdir(parents=True, exist_ok=True)
+            driver.save_screenshot(str(bs.ARTIFACTS / f"jupyter_live_{name}_{frontend}.png"))
+            pytest.fail(f"{name}: the kernel did not become idle in {frontend} within 90 s (status "
+                        f"{driver.execute_script(_APP_READY, name)!r}; screenshot in tests/artifacts)", pytrace=False)
+        time.sleep(0.3)
+
+
+def _wait_run_all(driver, name: str, frontend: str, t0: float) -> float:
+    """Wait until every code cell has run (no error); returns the time since ``t0`` (s)."""
+    deadline = t0 + RUN_ALL_TIMEOUT
+    while True:
+        m = driver.execute_script(_MODEL, name)
+        if m["errors"]:
+            pytest.fail(f"{name} raised in {frontend}: " + "; ".join(m["errors"]), pytrace=False)
+        if m["status"] == "idle" and m["done"] == m["n"]:
+            return time.monotonic() - t0
+        if time.monotonic() > deadline:
+            pytest.fail(f"{name}: {m['done']} of {m['n']} cells ran in {RUN_ALL_TIMEOUT:.0f} s", pytrace=False)
+        time.sleep(0.5)
+
+
+def _figure(cell):
+    """The cell's figure: its largest visible <img>."""
+    from selenium.webdriver.common.by import By
+
+    imgs = [i for i in cell.find_elements(By.CSS_SELECTOR, ".jp-OutputArea img") if i.is_displayed()]
+    assert imgs, "no figure in the explorer's cell"
+    return max(imgs, key=lambda i: i.size["width"] * i.size["height"])
+
+
+def _pixels(driver, cell) -> str:
+    img = _figure(cell)
+    driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", img)
+    return hashlib.sha256(img.screenshot_as_png).hexdigest()
+
+
+def _wait_new_figure(driver, cell, before: str, what: str) -> float | None:
+    """Wait until the figure's pixels differ from ``before``; return the browser latency (ms)."""
+    deadline = time.monotonic() + UPDATE_TIMEOUT
+    while True:
+        lat = driver.execute_script(_LATENCY)
+        if lat is not None:
+            try:
+                if _pixels(driver, cell) != before:
+                    return lat
+            except Exception:                      # the old <img> was replaced while we looked
+                pass
+        if time.monotonic() > deadline:
+            pytest.fail(f"{what}: the figure did not change within {UPDATE_TIMEOUT:.0f} s", pytrace=False)
+        time.sleep(0.05)
+
+
+def _label(widget) -> str:
+    from selenium.webdriver.common.by import By
+
+    labs = widget.find_elements(By.CSS_SELECTOR, ".widget-label")
+    return labs[0].text.strip() if labs else "?"
+
+
+def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
+    """Keyboard (arrow presses) and mouse (a drag of the handle): value and figure must change."""
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    handle = slider.find_element(By.CSS_SELECTOR, ".noUi-handle")
+    label = _label(slider)
+
+    readout = slider.find_elements(By.CSS_SELECTOR, ".widget-readout")
+
+    def value():
+        # the readout is the slider's value as formatted by the widget (aria-valuenow is rounded
+        # to the step's first digit by ipywidgets: 0.55 reads "0.6")
+        return (readout[0].text if readout else "") + "|" + (handle.get_attribute("aria-valuenow") or "")
+
+    for i in range(KEY_PRESSES):
+        driver.execute_script("arguments[0].scrollIntoView({block: 'center'}); arguments[0].focus();", handle)
+        at_max = float(handle.get_attribute("aria-valuenow")) >= float(handle.get_attribute("aria-valuemax"))
+        before_v, before_px = value(), _pixels(driver, cell)
+        driver.execute_script("arguments[0].focus();", handle)
+        driver.switch_to.active_element.send_keys(Keys.ARROW_LEFT if at_max else Keys.ARROW_RIGHT)
+        what = f"{name}, slider {label!r}, arrow key {i + 1}"
+        lat = _wait_new_figure(driver, cell, before_px, what)
+        assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
+        assert driver.execute_script("return document.activeElement === arguments[0];", handle), \
+            f"{what}: the key moved the focus away from the slider"
+        record.setdefault(label, {}).setdefault("keyboard", []).append(lat)
+    track = slider.find_element(By.CSS_SELECTOR, ".noUi-target")
+    width = track.size["width"]
+    frac = float(handle.get_attribute("aria-valuenow")) - float(handle.get_attribute("aria-valuemin"))
+    frac /= max(1e-12, float(handle.get_attribute("aria-valuemax")) - float(handle.get_attribute("aria-valuemin")))
+    dx = int(-0.3 * width) if frac > 0.5 else int(0.3 * width)
+    before_v, before_px = value(), _pixels(driver, cell)
+    driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", handle)
+    ActionChains(driver).click_and_hold(handle).move_by_offset(dx // 2, 0).move_by_offset(dx - dx // 2, 0) \
+        .release().perform()
+    what = f"{name}, slider {label!r}, mouse drag"
+    lat = _wait_new_figure(driver, cell, before_px, what)
+    assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
+    record.setdefault(label, {}).setdefault("mouse", []).append(lat)
+
+
+def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
+    """The dashboard's k presets: ArrowDown on the focused drop-down, then a mouse selection."""
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+    from selenium.webdriver.support.ui import Select
+
+    select = dropdown.find_element(By.TAG_NAME, "select")
+    label = _label(dropdown)
+    sel = Select(select)
+    before_v, before_px = select.get_attribute("value"), _pixels(driver, cell)
+    driver.execute_script("arguments[0].scrollIntoView({block: 'center'}); arguments[0].focus();", select)
+    driver.switch_to.active_element.send_keys(Keys.ARROW_DOWN)
+    what = f"{name}, drop-down {label!r}, arrow key"
+    lat = _wait_new_figure(driver, cell, before_px, what)
+    assert select.get_attribute("value") != before_v, f"{what}: the selection did not move"
+    record.setdefault(label, {}).setdefault("keyboard", []).append(lat)
+    before_v, before_px = select.get_attribute("value"), _pixels(driver, cell)
+    target = next(i for i, o in enumerate(sel.options) if o.get_attribute("value") != before_v
+                  and "unsafe" not in o.text)
+    sel.select_by_index(target)                   # selenium clicks the option
+    what = f"{name}, drop-down {label!r}, mouse"
+    lat = _wait_new_figure(driver, cell, before_px, what)
+    assert select.get_attribute("value") != before_v, f"{what}: the selection did not move"
+    record.setdefault(label, {}).setdefault("mouse", []).append(lat)
+
+
+def _visible(elements):
+    return [e for e in elements if e.is_displayed()]
+
+
+def _enabled(slider) -> bool:
+    from selenium.webdriver.common.by import By
+
+    return not slider.find_elements(By.CSS_SELECTOR, ".noUi-target[disabled]")
+
+
+# =============================================================================== the test
+@pytest.mark.parametrize("name", list(CHAPTERS))
+def test_live_sliders_respond_to_keyboard_and_mouse(chromium, jupyter_server, name):
+    from selenium.webdriver.common.by import By
+
+    driver, frontend = chromium, CHAPTERS[name]
+    try:
+        _drive_chapter(driver, jupyter_server, name, frontend)
+    finally:
+        _shutdown_kernels(jupyter_server.url, jupyter_server.token)     # the next chapter gets the CPU
+
+
+def _drive_chapter(driver, jupyter_server, name, frontend):
+    from selenium.webdriver.common.by import By
+
+    _open(driver, jupyter_server, name, frontend)
+    t0 = time.monotonic()
+    driver.execute_script(_RUN_ALL, name)
+    t_run = _wait_run_all(driver, name, frontend, t0)
+    cells = driver.execute_script(_CONTROL_CELLS)
+    assert cells, f"{name}: no cell with a slider next to a figure after Run All"
+    record: dict = {}
+    for cell in cells:
+        driver.execute_script(_PROBE, cell)
+        sliders = [s for s in _visible(cell.find_elements(By.CSS_SELECTOR, ".widget-slider")) if _enabled(s)]
+        assert sliders, f"{name}: the explorer shows no usable slider"
+        for s in sliders:
+            _move_slider(driver, cell, s, name, record)
+        # the tuning dashboard: its k presets, and the τ slider on the "DOB" tab
+        for dd in _visible(cell.find_elements(By.CSS_SELECTOR, ".widget-dropdown")):
+            if _label(dd) == "k":
+                _move_dropdown(driver, cell, dd, name, record)
+        tabs = [t for t in cell.find_elements(By.CSS_SELECTOR, ".lm-TabBar-tab") if t.text.strip() == "DOB"]
+        if tabs:
+            tabs[0].click()
+            time.sleep(0.3)
+            for s in _visible(cell.find_elements(By.CSS_SELECTOR, ".widget-slider")):
+                if s not in sliders and _enabled(s):
+                    _move_slider(driver, cell, s, name, record)
+    errors = driver.execute_script(_MODEL, name)["errors"]
+    assert not errors, f"{name}: a slider callback raised: {errors}"
+    _record(name, frontend, t_run, record)
+
+
+def _median(xs):
+    xs = sorted(x for x in xs if x is not None)
+    if not xs:
+        return None
+    n = len(xs)
+    return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
+
+
+def _record(name, frontend, t_run, record):
+    entry = dict(frontend=frontend, run_all_s=round(t_run, 1), load=os.getloadavg(), controls={})
+    lines = [f"{name} ({frontend}): Run All {t_run:.1f} s"]
+    for label, kinds in record.items():
+        entry["controls"][label] = {k: dict(ms=[round(x, 1) for x in v], median_ms=round(_median(v), 1))
+                                    for k, v in kinds.items()}
+        lines.append("  " + label + ": " + ", ".join(f"{k} median {_median(v):.0f} ms (n={len(v)})"
+                                                      for k, v in kinds.items()))
+    TIMINGS[name] = entry
+    bs.ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    out = bs.ARTIFACTS / "jupyter_live.json"
+    old = json.loads(out.read_text()) if out.is_file() else {}
+    old.update(TIMINGS)
+    out.write_text(json.dumps(old, indent=1, ensure_ascii=False))
+    print("\n".join(lines))
