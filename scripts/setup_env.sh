@@ -5,6 +5,7 @@
 #   pip install -r requirements.txt
 #   pip install -e .        (ehdob_core, editable)
 #   pip check
+#   git filter for *.ipynb (nbstripout; .gitattributes) and a warm numba cache
 # The venv is (re)created from scratch whenever it is missing, is not a clean
 # venv, or the hash of requirements.txt + pyproject.toml + the Python version
 # differs from the stamp written after the last successful install, so nothing
@@ -51,3 +52,18 @@ else
 fi
 
 "$VENV/bin/python" -m pip check --disable-pip-version-check
+
+# Committed notebooks stay output-free after a class: .gitattributes sends *.ipynb through
+# scripts/nbstripout_filter (git runs it from the top of the working tree, so the relative
+# path is right in every clone and worktree).
+if git -C "$ROOT" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+  filter="sh scripts/nbstripout_filter"
+  [[ "$VENV" == "$ROOT/.venv" ]] || filter="EHDOB_VENV='$VENV' $filter"
+  git -C "$ROOT" config filter.nbstripout.clean "$filter"
+  git -C "$ROOT" config filter.nbstripout.smudge cat
+  git -C "$ROOT" config filter.nbstripout.required true
+  git -C "$ROOT" config diff.ipynb.textconv "$filter --textconv"
+fi
+# Compile every numba kernel the chapters use into numba's on-disk cache, so that the first
+# slider move in class is as fast as the tenth (a few seconds when the cache is warm).
+"$VENV/bin/python" "$ROOT/scripts/warm_numba.py" --quiet
