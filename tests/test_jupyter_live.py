@@ -8,7 +8,10 @@ chapters 02 and 05 in Notebook 7, chapter 03 in JupyterLab — runs all cells,
 then moves every slider of each explorer with the keyboard (arrow keys on the
 focused handle) and with the mouse (dragging the handle), and the dashboard's k
 drop-down with both; after every move the slider's value and the figure's
-pixels must have changed, and no cell may have raised.
+pixels must have changed, and no cell may have raised.  Finally Jupyter saves
+the notebook, as after a class: through the git filter
+(``scripts/nbstripout_filter``) it must give back the committed bytes, and it
+must not hold the precomputed frames of the static book.
 
 The browser time from the key press / mouse release to the new image (the
 ``src`` of the figure's ``<img>`` changing, or a new ``<img>`` in the cell) is
@@ -408,6 +411,38 @@ def _drive_chapter(driver, jupyter_server, name, frontend):
     errors = driver.execute_script(_MODEL, name)["errors"]
     assert not errors, f"{name}: a slider callback raised: {errors}"
     _record(name, frontend, t_run, record)
+    _check_saved_notebook(driver, jupyter_server, name)
+
+
+_SAVE = _PANEL + """
+a.shell.activateById(w.id);
+return a.commands.execute('docmanager:save');
+"""
+
+
+def _check_saved_notebook(driver, server: Server, name: str) -> None:
+    """Saved after the class, the notebook goes back to the committed bytes through the git filter,
+    and it holds no precomputed frames (their HTML is for the static book only)."""
+    driver.execute_script(_SAVE, name)
+    deadline = time.monotonic() + 30
+    while driver.execute_script(_PANEL + "return w.context.model.dirty;", name):
+        if time.monotonic() > deadline:
+            pytest.fail(f"{name}: Jupyter did not save the notebook", pytrace=False)
+        time.sleep(0.2)
+    saved = (server.root / f"{name}.ipynb").read_bytes()
+    env = dict(os.environ, EHDOB_VENV=sys.prefix)
+    res = subprocess.run(["sh", str(ROOT / "scripts" / "nbstripout_filter")], input=saved, capture_output=True,
+                         cwd=ROOT, env=env, check=True)
+    assert res.stdout == (NOTEBOOKS / f"{name}.ipynb").read_bytes(), (
+        f"{name}: the notebook saved after the class does not strip back to the committed one")
+    text = saved.decode("utf8")
+    if "data-ehdob-frames" in text:
+        if "ehdob-kf" not in text:       # frames.py's own HTML, not yet through kernel_free
+            pytest.xfail(f"{name}: the saved notebook holds the precomputed frames' HTML "
+                         f"({len(saved) / 1e3:.0f} kB saved): ehdob_core.frames does not use "
+                         "ehdob_core.kernel_free.KernelFreeSlider yet")
+        pytest.fail(f"{name}: a kernel-free block was saved into the notebook ({len(saved) / 1e3:.0f} kB)",
+                    pytrace=False)
 
 
 def _median(xs):
