@@ -64,6 +64,15 @@ if git -C "$ROOT" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
   git -C "$ROOT" config filter.nbstripout.required true
   git -C "$ROOT" config diff.ipynb.textconv "$filter --textconv"
 fi
+# A Jupyter started from this venv saves the chapter notebooks without outputs, too (a
+# pre-save hook, scripts/jupyter_server_config.py): the files stay as committed after a class.
+mkdir -p "$VENV/etc/jupyter"
+"$VENV/bin/python" - "$ROOT/scripts/jupyter_server_config.py" "$VENV/etc/jupyter/jupyter_server_config.py" <<'PY'
+import pathlib, sys
+src, dst = sys.argv[1], pathlib.Path(sys.argv[2])
+dst.write_text("# written by scripts/setup_env.sh: the project's Jupyter settings\n"
+               f"import runpy\nrunpy.run_path({src!r}, init_globals={{'c': c}})\n")
+PY
 # Compile every numba kernel the chapters use into numba's on-disk cache, so that the first
 # slider move in class is as fast as the tenth (a few seconds when the cache is warm).
 "$VENV/bin/python" "$ROOT/scripts/warm_numba.py" --quiet
