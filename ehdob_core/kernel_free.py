@@ -424,12 +424,14 @@ _LIVE_NOTE = ("The precomputed (kernel-free) version of this figure is shown in 
 
 
 class KernelFreeSlider:
-    """A kernel-free block ready for display (``_repr_html_``).
+    """A kernel-free block ready for display.
 
     Build it with the same arguments as :func:`slider_html`; the HTML is
-    produced (and checked against the budget) at once.  In a live Jupyter
-    session (:func:`in_live_jupyter`) it displays a one-line note instead of
-    the frames, so no megabytes of frames end up in a saved notebook.
+    produced (and checked against the budget) at once.  Displayed, it gives the
+    HTML block and, for outputs that cannot show HTML (a PDF), the first frame
+    as a plain image.  In a live Jupyter session (:func:`in_live_jupyter`) it
+    displays a one-line note instead of the frames, so no megabytes of frames
+    end up in a saved notebook.
     """
 
     def __init__(self, axes: Sequence[Axis], frames: Sequence[Frame], **kwargs):
@@ -437,6 +439,11 @@ class KernelFreeSlider:
         self.frames = list(frames)
         self.html = slider_html(self.axes, self.frames, **kwargs)
         self.nbytes = len(self.html.encode("utf8"))
+        initial = kwargs.get("initial") or {}
+        idx = 0
+        for a in self.axes:
+            idx = idx * len(a) + (a.index(initial[a.name]) if a.name in initial else 0)
+        self.initial_index = idx
 
     def __repr__(self) -> str:
         shape = " × ".join(f"{len(a)} {a.name}" for a in self.axes)
@@ -446,6 +453,17 @@ class KernelFreeSlider:
         if in_live_jupyter():
             return f'<p class="ehdob-kf-live-note" style="font-size:90%;color:#555">{_html.escape(_LIVE_NOTE)}</p>'
         return self.html
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        """The HTML block, plus the first frame as a plain image for outputs without HTML (the PDF)."""
+        if in_live_jupyter():
+            return {"text/html": self._repr_html_(), "text/plain": _LIVE_NOTE}
+        bundle = {"text/html": self.html, "text/plain": repr(self)}
+        f0 = self.frames[self.initial_index]
+        if f0.format in ("png", "svg", "jpeg"):
+            data = bytes(f0.image)
+            bundle[_MIME[f0.format]] = data.decode("utf8") if f0.format == "svg" else data
+        return bundle
 
 
 # ---------------------------------------------------------------------------

@@ -9,9 +9,8 @@ then moves every slider of each explorer with the keyboard (arrow keys on the
 focused handle) and with the mouse (dragging the handle), and the dashboard's k
 drop-down with both; after every move the slider's value and the figure's
 pixels must have changed, and no cell may have raised.  Finally Jupyter saves
-the notebook, as after a class: through the git filter
-(``scripts/nbstripout_filter``) it must give back the committed bytes, and it
-must not hold the precomputed frames of the static book.
+the notebook, as after a class: the file must be the committed notebook, byte
+for byte (no outputs, no precomputed frames), and so must its git-filtered form.
 
 The browser time from the key press / mouse release to the new image (the
 ``src`` of the figure's ``<img>`` changing, or a new ``<img>`` in the cell) is
@@ -117,8 +116,10 @@ def jupyter_server(tmp_path_factory, chromium):
     env = dict(os.environ, JUPYTER_CONFIG_DIR=str(home / "config"), JUPYTER_DATA_DIR=str(home / "data"),
                JUPYTER_RUNTIME_DIR=str(home / "runtime"), JUPYTERLAB_SETTINGS_DIR=str(home / "lab-settings"),
                JUPYTERLAB_WORKSPACES_DIR=str(home / "workspaces"), IPYTHONDIR=str(home / "ipython"),
-               MPLCONFIGDIR=str(home / "mpl"), JUPYTER_PLATFORM_DIRS="1")
+               MPLCONFIGDIR=str(home / "mpl"), JUPYTER_PLATFORM_DIRS="1",
+               EHDOB_CHAPTERS_DIR=str(root))          # the pre-save hook's chapters are these copies
     env.pop("MPLBACKEND", None)
+    env.pop("EHDOB_KEEP_OUTPUTS", None)
     _settings(home / "lab-settings")
     port, token = _free_port(), secrets.token_hex(16)
     log = base / "server.log"
@@ -421,28 +422,29 @@ return a.commands.execute('docmanager:save');
 
 
 def _check_saved_notebook(driver, server: Server, name: str) -> None:
-    """Saved after the class, the notebook goes back to the committed bytes through the git filter,
-    and it holds no precomputed frames (their HTML is for the static book only)."""
+    """Saved by Jupyter after the class, the chapter is byte for byte the committed notebook.
+
+    Two guards: the venv's Jupyter saves chapters without outputs (the pre-save
+    hook of scripts/jupyter_server_config.py), and git's filter
+    (scripts/nbstripout_filter) would strip a notebook saved by any other Jupyter.
+    """
     driver.execute_script(_SAVE, name)
     deadline = time.monotonic() + 30
     while driver.execute_script(_PANEL + "return w.context.model.dirty;", name):
         if time.monotonic() > deadline:
             pytest.fail(f"{name}: Jupyter did not save the notebook", pytrace=False)
         time.sleep(0.2)
+    committed = (NOTEBOOKS / f"{name}.ipynb").read_bytes()
     saved = (server.root / f"{name}.ipynb").read_bytes()
     env = dict(os.environ, EHDOB_VENV=sys.prefix)
     res = subprocess.run(["sh", str(ROOT / "scripts" / "nbstripout_filter")], input=saved, capture_output=True,
                          cwd=ROOT, env=env, check=True)
-    assert res.stdout == (NOTEBOOKS / f"{name}.ipynb").read_bytes(), (
-        f"{name}: the notebook saved after the class does not strip back to the committed one")
-    text = saved.decode("utf8")
-    if "data-ehdob-frames" in text:
-        if "ehdob-kf" not in text:       # frames.py's own HTML, not yet through kernel_free
-            pytest.xfail(f"{name}: the saved notebook holds the precomputed frames' HTML "
-                         f"({len(saved) / 1e3:.0f} kB saved): ehdob_core.frames does not use "
-                         "ehdob_core.kernel_free.KernelFreeSlider yet")
-        pytest.fail(f"{name}: a kernel-free block was saved into the notebook ({len(saved) / 1e3:.0f} kB)",
-                    pytrace=False)
+    assert res.stdout == committed, f"{name}: the saved notebook does not strip back to the committed one"
+    frames = "data-ehdob-frames" in saved.decode("utf8")
+    assert saved == committed, (
+        f"{name}: saved after the class, the file is {len(saved) / 1e3:.0f} kB instead of "
+        f"{len(committed) / 1e3:.0f} kB{' (with the precomputed frames)' if frames else ''}: the venv's Jupyter "
+        "does not strip chapter outputs on save (run `bash scripts/setup_env.sh`)")
 
 
 def _median(xs):

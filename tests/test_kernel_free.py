@@ -306,3 +306,15 @@ def test_keys_and_mouse_swap_the_frame_from_file_url(chromium, tmp_path):
     import browser_support as bs
     assert bs.find_frame_sliders(chromium) == [root]
     bs.assert_slider_changes_frame(chromium, root)
+
+
+def test_display_bundle_has_the_html_and_the_first_frame(monkeypatch):
+    monkeypatch.delenv("EHDOB_KERNEL_FREE", raising=False)
+    monkeypatch.delenv("JPY_SESSION_NAME", raising=False)
+    axes, frames = grid2()
+    block = kf.KernelFreeSlider(axes, frames, initial={"tau": 0.1, "q": 0.5})
+    bundle = block._repr_mimebundle_()
+    assert bundle["text/html"] == block.html
+    assert bundle["image/png"] == fake_image("2-1")          # τ index 2, q index 1: the initial frame
+    monkeypatch.setenv("JPY_SESSION_NAME", "x.ipynb")
+    assert set(block._repr_mimebundle_()) == {"text/html", "text/plain"}

@@ -7,6 +7,8 @@
   turns a notebook as a class leaves it — outputs, counts, widget state, the
   kernel's ``language_info`` — back into the committed bytes.
 * git applies that filter to the notebooks (``scripts/setup_env.sh`` registers it).
+* A Jupyter started from the venv saves the chapters as git stores them (the
+  pre-save hook of ``scripts/jupyter_server_config.py``), and only the chapters.
 """
 from __future__ import annotations
 
@@ -143,3 +145,50 @@ def test_git_sends_notebooks_through_the_filter():
         clean = ""
     assert clean.endswith("sh scripts/nbstripout_filter"), (
         "git has no nbstripout filter registered for this clone: run `bash scripts/setup_env.sh`")
+
+
+# ----------------------------------------------------------------------------- the Jupyter pre-save hook
+def _hook():
+    import runpy
+
+    return runpy.run_path(str(ROOT / "scripts" / "jupyter_server_config.py"))["strip_chapter_outputs"]
+
+
+class _Contents:
+    root_dir = str(ROOT)
+
+
+def _saved_bytes(model) -> bytes:
+    """What Jupyter's FileContentsManager writes for a notebook model."""
+    import io
+
+    import nbformat
+
+    buf = io.StringIO()
+    nbformat.write(nbformat.from_dict(model["content"]), buf, version=nbformat.NO_CONVERT)
+    return buf.getvalue().encode("utf8")
+
+
+def test_jupyter_saves_chapters_as_git_stores_them(monkeypatch):
+    monkeypatch.delenv("EHDOB_KEEP_OUTPUTS", raising=False)
+    monkeypatch.delenv("EHDOB_CHAPTERS_DIR", raising=False)
+    path = ROOT / "notebooks" / "05-interactive-tuning.ipynb"
+    original = path.read_bytes()
+    hook = _hook()
+    model = {"type": "notebook", "content": _as_after_a_class(json.loads(original))}
+    hook(model=model, path="notebooks/05-interactive-tuning.ipynb", contents_manager=_Contents())
+    assert _saved_bytes(model) == original                       # the same bytes as the git filter gives
+    # elsewhere (Save As outside notebooks/), or with EHDOB_KEEP_OUTPUTS, outputs are kept
+    for rel, env in (("scratch/05-interactive-tuning.ipynb", {}), ("notebooks/05-interactive-tuning.ipynb",
+                                                                    {"EHDOB_KEEP_OUTPUTS": "1"})):
+        for k, v in env.items():
+            monkeypatch.setenv(k, v)
+        model = {"type": "notebook", "content": _as_after_a_class(json.loads(original))}
+        hook(model=model, path=rel, contents_manager=_Contents())
+        assert notebook_problems(model["content"]), rel
+
+
+def test_the_venv_jupyter_loads_the_hook():
+    cfg = Path(sys.prefix) / "etc" / "jupyter" / "jupyter_server_config.py"
+    assert cfg.is_file() and "scripts/jupyter_server_config.py" in cfg.read_text(), (
+        f"{cfg} does not load scripts/jupyter_server_config.py: run `bash scripts/setup_env.sh`")
