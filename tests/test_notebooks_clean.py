@@ -1,7 +1,8 @@
 """Committed notebooks are output-free, and the git filter keeps them so after a class.
 
 * Every notebook in ``git ls-files`` is read as committed (``git show HEAD:<path>``,
-  not the working copy): no outputs, no execution counts, no widget state.
+  not the working copy): no outputs, no execution counts, no widget state, and
+  already in the form the git filter writes (else it shows up as modified).
 * The checker itself finds each of those (so the first test can fail).
 * ``scripts/nbstripout_filter`` (the git clean filter of ``.gitattributes``)
   turns a notebook as a class leaves it — outputs, counts, widget state, the
@@ -85,6 +86,29 @@ def test_committed_notebooks_have_no_outputs():
     assert not bad, ("committed notebooks with outputs (run `bash scripts/setup_env.sh` so git strips them, "
                      "then `git add --renormalize .`): "
                      + "; ".join(f"{p}: {', '.join(v[:3])}" for p, v in bad.items()))
+
+
+def test_committed_notebooks_are_what_the_filter_writes():
+    """Otherwise every clone shows a notebook "modified" as soon as git looks at it again."""
+    _require_git()
+    import io
+
+    import nbformat
+
+    hook_globals = __import__("runpy").run_path(str(ROOT / "scripts" / "jupyter_server_config.py"))
+    from nbstripout import strip_output
+
+    off = []
+    for path, text in _committed().items():
+        nb = strip_output(nbformat.reads(text, as_version=nbformat.NO_CONVERT), keep_output=False,
+                          keep_count=False, keep_id=True, extra_keys=hook_globals["EXTRA_KEYS"])
+        buf = io.StringIO()
+        nbformat.write(nb, buf)
+        if buf.getvalue() != text:
+            off.append(path)
+    assert not off, ("committed notebooks not in the git filter's form (source as one string, unsorted keys, "
+                     "metadata): after `bash scripts/setup_env.sh`, run `git add --renormalize "
+                     + " ".join(off) + "` and commit: " + ", ".join(off))
 
 
 def _as_after_a_class(nb: dict) -> dict:
