@@ -28,6 +28,7 @@ EXTRA_KEYS = [
     "metadata.language_info.codemirror_mode", "metadata.language_info.file_extension",
     "metadata.language_info.mimetype", "metadata.language_info.nbconvert_exporter",
     "metadata.language_info.pygments_lexer", "metadata.language_info.version",
+    "cell.metadata.user_expressions",          # results of MyST {eval} roles stored by jupyterlab-myst
 ]
 CHAPTERS = Path(__file__).resolve().parent.parent / "notebooks"
 

@@ -121,6 +121,10 @@ def _as_after_a_class(nb: dict) -> dict:
         nbconvert_exporter="python", pygments_lexer="ipython3", version="3.11.7")
     n = 0
     for cell in nb["cells"]:
+        if cell["cell_type"] == "markdown" and "{eval}" in "".join(cell["source"]):
+            # what jupyterlab-myst stores for the {eval} roles of a rendered markdown cell
+            cell["metadata"]["user_expressions"] = [{"expression": "x", "result": {
+                "data": {"text/plain": "'42'"}, "metadata": {}, "status": "ok"}}]
         if cell["cell_type"] == "code":
             n += 1
             cell["execution_count"] = n
