@@ -304,7 +304,8 @@ def slider_html(axes: Sequence[Axis], frames: Sequence[Frame], *, title: str | N
     parts = [
         f'<div class="ehdob-kf ehdob-frames" id="{uid}" data-ehdob-frames="{n}" '
         f'data-ehdob-frame-index="{i0}" role="group" aria-labelledby="{uid}-title" '
-        f'style="border:1px solid #ccc;border-radius:6px;padding:.6em .8em;margin:.5em 0;max-width:{esc(max_width)}">',
+        f'style="border:1px solid #ccc;border-radius:6px;padding:.6em .8em;margin:.5em auto .5em 0;text-align:left;'
+        f'max-width:{esc(max_width)}">',
         f'<div id="{uid}-title" class="ehdob-kf-title" style="font-weight:600;margin-bottom:.3em">'
         f'{esc(title or "Precomputed figure: move the sliders")}</div>',
         '<div class="ehdob-kf-controls" style="display:grid;grid-template-columns:max-content minmax(6em,22em) '
