@@ -14,7 +14,10 @@ which
 * runs the small matrices of the simulator on one BLAS thread (see
   :func:`ehdob_core.simulate.single_blas_thread`);
 * sets the book's figure style (sizes, fonts, the scheme colours and line
-  styles of :mod:`ehdob_core.schemes`).
+  styles of :mod:`ehdob_core.schemes`);
+* in a live Jupyter server, keeps the arrow keys in a focused slider
+  (:func:`ehdob_core.sliders.keyboard_fix`: Notebook 7's command mode would
+  take them).
 
 Outside an IPython kernel (a plain ``python`` script, the tests) it only sets
 the style and the BLAS limit.
@@ -79,6 +82,14 @@ def setup(*, blas_threads: int = 1) -> None:
     mpl.rcParams.update(BOOK_RC)
     from threadpoolctl import threadpool_limits
     _BLAS_LIMIT = threadpool_limits(limits=blas_threads, user_api="blas")
+    if in_kernel():
+        from .kernel_free import in_live_jupyter
+        if in_live_jupyter():
+            # Notebook 7 takes the arrow keys before a focused slider; this keeps them in the
+            # slider (a script output, shown only in a Jupyter server, never in the book)
+            from IPython.display import display
+            from .sliders import keyboard_fix
+            display(keyboard_fix())
 
 
 def fmt_complex(z, digits: int = 3) -> str:

@@ -55,6 +55,7 @@ class NotebookFigures:
     undeclared_images: list[int] = field(default_factory=list)  # executed cells with an image but no figure metadata
     not_drawn: list[str] = field(default_factory=list)          # declared figures whose cell drew no image
     frames: int = 0                                             # kernel-free interactive figures drawn
+    frames_declared: int = 0                                    # figure cells that show a kernel-free slider
 
 
 def _figure_meta(cell) -> dict:
@@ -64,6 +65,9 @@ def _figure_meta(cell) -> dict:
 def _has_image(cell) -> bool:
     return any(any(k.startswith("image/") for k in o.get("data", {})) for o in cell.get("outputs", []))
 
+
+#: Code that displays a kernel-free slider (precomputed frames, ehdob_core.kernel_free).
+FRAMES_CALL = re.compile(r"\bexplorers\.\w+\(|\bkernel_free\.|_slider\(|\.frames_html\(|FrameSet\b|\.html\(")
 
 #: Code that draws a matplotlib figure (the cell must then declare it).
 DRAWS = re.compile(r"plt\.show\(|plt\.subplots\(|plt\.figure\(|display\(\s*fig\w*|\.savefig\(|\bfigure\d\(")
@@ -90,7 +94,11 @@ def notebook_figures(source: Path, executed: Path | None) -> NotebookFigures:
             name = fig.get("name") or f"<unnamed figure in cell {cell.get('id')}>"
             out.declared.append(name)
             ids.append(cell.get("id"))
-            if not fig.get("caption") or not (meta.get("image") or {}).get("alt"):
+            body = "".join(cell["source"])
+            kernel_free = bool(FRAMES_CALL.search(body))      # each precomputed frame has its own alt text
+            if kernel_free:
+                out.frames_declared += 1
+            if not fig.get("caption") or not (kernel_free or (meta.get("image") or {}).get("alt")):
                 out.missing_caption.append(name)
         elif DRAWS.search("".join(cell["source"])) and not tags & {"remove-output", "remove-cell"}:
             # a helper that only defines a plotting function draws nothing by itself
@@ -235,7 +243,7 @@ def page_problems(view: PageView, figures: NotebookFigures | None) -> list[str]:
                 p.append(f"[{w}px] an image outside any numbered figure: {im['src'][:60]}")
         if view.frames < figures.frames:
             p.append(f"[{w}px] {figures.frames} kernel-free interactive figures drawn, {view.frames} on the page")
-        n_need = len(figures.declared) + figures.frames
+        n_need = len(figures.declared) + max(0, figures.frames - figures.frames_declared)
         if len(shown) < n_need:
             p.append(f"[{w}px] the page shows {len(shown)} rendered images, the notebook draws {n_need}")
     for im in view.images:
