@@ -4,6 +4,7 @@
 #   2. scripts/fetch_assets.sh -> book/_vendor (MathJax, RequireJS, widget manager; npm registry)
 #   3. jupyter-book build book --all -W --keep-going, executing every notebook
 #      (book/_config.yml: raise_on_error, per-cell timeout)
+#   4. scripts/build_pdf.sh -> book/_build/html/_downloads/ehdob-book.pdf (the whole book)
 # Prints the absolute path of book/_build/html/index.html.
 # Exits non-zero on any cell error, execution timeout or Sphinx warning.
 #
@@ -64,5 +65,7 @@ if [[ ! -f "$INDEX" ]]; then
   echo "build_book: FAILED: $INDEX was not written" >&2
   exit 1
 fi
-echo "build_book: built in $((SECONDS - t_build)) s (total $((SECONDS - t_start)) s)"
+t_pdf=$SECONDS
+bash "$ROOT/scripts/build_pdf.sh"   # the whole book as one PDF: singlehtml + headless chromium
+echo "build_book: built in $((t_pdf - t_build)) s, PDF in $((SECONDS - t_pdf)) s (total $((SECONDS - t_start)) s)"
 echo "$INDEX"
