@@ -75,13 +75,11 @@ nav.append(list);
 const out = [];
 function entry(parent, heading, level, doc) {
   const i = out.length;
-  const mark = document.createElement('a');
-  mark.id = 'ehdob-dest-' + i;
-  heading.parentNode.insertBefore(mark, heading);
+  const dest = 'ehdob-dest-' + i;
   const li = document.createElement('li');
   li.className = 'ehdob-toc-l' + level;
   const a = document.createElement('a');
-  a.href = '#' + mark.id;
+  a.href = '#' + dest;
   const num = heading.querySelector('.section-number');
   const ts = document.createElement('span');
   ts.className = 'ehdob-toc-title';
@@ -90,6 +88,7 @@ function entry(parent, heading, level, doc) {
       .filter(n => !(n.classList && (n.classList.contains('headerlink') || n.classList.contains('section-number'))))
       .forEach(n => ts.append(n.cloneNode(true)));
   ts.querySelectorAll('[id]').forEach(n => n.removeAttribute('id'));
+  heading.id = dest;            // the heading itself is the destination (its section keeps its own id)
   const title = ts.textContent.trim();
   const ns = document.createElement('span');
   ns.className = 'ehdob-toc-number';
@@ -101,7 +100,7 @@ function entry(parent, heading, level, doc) {
   a.append(ns, ts, leader, ps);
   li.append(a);
   parent.append(li);
-  out.push({dest: mark.id, number: ns.textContent, title: title, level: level, doc: doc});
+  out.push({dest: dest, number: ns.textContent, title: title, level: level, doc: doc});
   return li;
 }
 for (const span of docs) {
@@ -237,19 +236,36 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             return 1
         title = a.title or driver.title
-        first = print_once(driver, title, a.version)
-        t_first = time.monotonic()
+        # lay the page out once as printed, so that every font the printed layout needs
+        # (and only it) is loaded before the first print; otherwise the first pass may
+        # use fallback metrics and paginate differently from the second
+        driver.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": "print"})
+        driver.execute_async_script("const done = arguments[0]; document.body.offsetHeight; "
+                                    "document.fonts.ready.then(() => done(true));")
+        driver.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": ""})
+        # pass 1 finds the pages; each further pass prints them into the TOC and checks that
+        # they did not move (at most three passes)
+        pages, pdf, passes = None, None, 0
         with tempfile.TemporaryDirectory() as tmp:
-            p1 = Path(tmp) / "pass1.pdf"
-            p1.write_bytes(first)
-            dests = named_destinations(p1)
-        pages = [dests.get(e["dest"]) for e in entries]
-        missing = [e["title"] for e, p in zip(entries, pages) if p is None]
-        if missing:
-            print(f"print_pdf: no page found for {missing}", file=sys.stderr)
-            return 1
-        driver.execute_script(SET_PAGES_JS, pages)
-        pdf = print_once(driver, title, a.version)
+            while passes < 3:
+                pdf = print_once(driver, title, a.version)
+                passes += 1
+                (Path(tmp) / "pass.pdf").write_bytes(pdf)
+                dests = named_destinations(Path(tmp) / "pass.pdf")
+                found = [dests.get(e["dest"]) for e in entries]
+                missing = [e["title"] for e, p in zip(entries, found) if p is None]
+                if missing:
+                    print(f"print_pdf: no page found for {missing}", file=sys.stderr)
+                    return 1
+                if found == pages:
+                    break
+                pages = found
+                driver.execute_script(SET_PAGES_JS, pages)
+            else:
+                print("print_pdf: the page numbers of the table of contents did not settle in 3 passes",
+                      file=sys.stderr)
+                return 1
+        t_first = time.monotonic()
     finally:
         driver.quit()
     a.pdf.parent.mkdir(parents=True, exist_ok=True)
@@ -260,8 +276,8 @@ def main(argv=None) -> int:
                                          ensure_ascii=False), encoding="utf8")
     t_end = time.monotonic()
     print(f"print_pdf: {a.pdf} ({len(pdf) / 1e6:.1f} MB, {state['images']} images, {state['maths']} math elements) "
-          f"in {t_end - t0:.0f} s (load + MathJax {t_loaded - t0:.0f} s, page numbers pass {t_first - t_loaded:.0f} s, "
-          f"final pass {t_end - t_first:.0f} s)")
+          f"in {t_end - t0:.0f} s (load + MathJax {t_loaded - t0:.0f} s, {passes} print passes "
+          f"{t_first - t_loaded:.0f} s)")
     return 0
 
 
