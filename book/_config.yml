@@ -94,6 +94,7 @@ sphinx:
     ehdob_book: _ext/         # offline JS static path, parameter table, API directive
     ehdob_download: _ext/     # the code download (notebooks + ehdob_core wheel + recipe), header button
     ehdob_web: _ext/          # version footer, accessibility CSS, PDF (singlehtml) support
+    ehdob_selfcheck: _ext/    # {selfcheck} directive: kernel-free self-check exercises (ehdob_core.selfcheck)
   config:
     bibtex_default_style: alpha          # list labels like [LT96]; never confused with the paper's [3]
     bibtex_reference_style: author_year  # cites read (Lee and Tomizuka, 1996); the paper's [n] is in each entry's note
