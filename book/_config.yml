@@ -13,6 +13,7 @@ only_build_toc_files: true
 exclude_patterns:
   - _build
   - _vendor          # offline JS fetched from npm (has README.md files of its own)
+  - axe              # book/_vendor/axe (axe-core, for tests/test_a11y.py): kept out of the published _static/
   - _ext
   - "**.ipynb_checkpoints"
   - "**/__pycache__"

@@ -4,6 +4,9 @@
 #   * RequireJS          (npm package `requirejs`)          -> AMD loader the widget manager needs
 #   * the ipywidgets HTML embed manager (`@jupyter-widgets/html-manager`,
 #     its dist/embed-amd.js plus the font files it loads)   -> kernel-free widgets
+#   * axe-core          (npm package `axe-core`, axe.min.js) -> the accessibility test
+#     (tests/test_a11y.py injects it into every page; book/_config.yml's
+#     exclude_patterns keep it out of the published _static/)
 #
 # They come from the npm registry only (`npm pack`, exact versions, sha512
 # integrity checked against the pins below) and land in book/_vendor/, which is
@@ -24,11 +27,13 @@ PINS=(
   "mathjax 3.2.2 sha512-Bt+SSVU8eBG27zChVewOicYs7Xsdt40qm4+UpHyX7k0/O9NliPc+x77k1/FEsPsjKPZGJvtRZM1vO+geW0OhGw=="
   "requirejs 2.3.7 sha512-DouTG8T1WanGok6Qjg2SXuCMzszOo0eHeH9hDZ5Y4x8Je+9JB38HdTLT4/VA8OaUhBa0JPVHJ0pyBkM1z+pDsw=="
   "@jupyter-widgets/html-manager 1.0.15 sha512-5thBIV6ymNgmPVOHvzx+gGy8ZSKmSazhtGw4/c4xJDVzRhG9PTeQsRjF3FUTopvFi//SABeNz1yp47bCrJ3CQA=="
+  "axe-core 4.14.1 sha512-FHfa+lmNjQZfJz1q8wKqIDwC6DExcHt/pkjNQb09a3NPjCKg2rhu5qb2S4r76ASyFNNtuFooJpZe37OgudVGtQ=="
 )
 STAMP_CONTENT="$(printf '%s\n' "${PINS[@]}")"
 
 if [[ "${1:-}" != "--force" && -f "$DEST/.stamp" ]] && [[ "$(cat "$DEST/.stamp")" == "$STAMP_CONTENT" ]] \
-   && [[ -f "$DEST/mathjax/tex-mml-chtml.js" && -f "$DEST/require.js" && -f "$DEST/html-manager/embed-amd.js" ]]; then
+   && [[ -f "$DEST/mathjax/tex-mml-chtml.js" && -f "$DEST/require.js" && -f "$DEST/html-manager/embed-amd.js" \
+         && -f "$DEST/axe/axe.min.js" ]]; then
   echo "fetch_assets: vendor assets up to date in ${DEST#$ROOT/}"
   exit 0
 fi
@@ -75,6 +80,11 @@ cp "$hm/dist/embed-amd.js" "$NEW/html-manager/"
 find "$hm/dist" -maxdepth 1 -type f \( -name '*.woff' -o -name '*.woff2' -o -name '*.ttf' -o -name '*.eot' -o -name '*.svg' \) \
   -exec cp {} "$NEW/html-manager/" \;
 cp "$hm/LICENSE" "$NEW/html-manager/LICENSE" 2>/dev/null || true
+
+axe="$(unpack 'axe-core-*.tgz' axe)"
+mkdir -p "$NEW/axe"
+cp "$axe/axe.min.js" "$NEW/axe/"
+cp "$axe/LICENSE" "$NEW/axe/LICENSE" 2>/dev/null || true
 
 printf '%s\n' "$STAMP_CONTENT" >"$NEW/.stamp"
 rm -rf "$DEST"

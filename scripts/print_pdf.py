@@ -169,7 +169,7 @@ def make_driver():
     return driver
 
 
-def print_once(driver, title: str, version: str) -> bytes:
+def print_once(driver, title: str, version: str, tagged: bool = True) -> bytes:
     params = {
         "printBackground": True,
         "displayHeaderFooter": True,
@@ -177,8 +177,11 @@ def print_once(driver, title: str, version: str) -> bytes:
         "footerTemplate": FOOTER,
         "paperWidth": 8.27, "paperHeight": 11.69,           # A4, inches
         "marginTop": 0.6, "marginBottom": 0.6, "marginLeft": 0.55, "marginRight": 0.55,
-        "generateDocumentOutline": True,                      # PDF bookmarks from the headings
-        "generateTaggedPDF": True,                            # structure for screen readers
+        # a tagged PDF (structure for screen readers) with bookmarks from the headings (Chromium
+        # builds the outline from the tags); twice the size and slower, so the page-finding
+        # pass is printed without
+        "generateTaggedPDF": tagged,
+        "generateDocumentOutline": tagged,
     }
     result = driver.execute_cdp_cmd("Page.printToPDF", params)
     return base64.b64decode(result["data"])
@@ -243,12 +246,12 @@ def main(argv=None) -> int:
         driver.execute_async_script("const done = arguments[0]; document.body.offsetHeight; "
                                     "document.fonts.ready.then(() => done(true));")
         driver.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": ""})
-        # pass 1 finds the pages; each further pass prints them into the TOC and checks that
-        # they did not move (at most three passes)
+        # pass 1 (untagged) finds the pages; each further pass (tagged) prints them into the TOC
+        # and checks that they did not move (at most three passes)
         pages, pdf, passes = None, None, 0
         with tempfile.TemporaryDirectory() as tmp:
             while passes < 3:
-                pdf = print_once(driver, title, a.version)
+                pdf = print_once(driver, title, a.version, tagged=pages is not None)
                 passes += 1
                 (Path(tmp) / "pass.pdf").write_bytes(pdf)
                 dests = named_destinations(Path(tmp) / "pass.pdf")
