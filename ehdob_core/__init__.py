@@ -18,4 +18,4 @@ __all__ = [
     "clear_caches", "closed_loop_system", "controller_system", "closed_loop_poles", "critical_sample_time",
     "sampled_poles", "sampled_spectral_radius", "plant", "dob", "gsmc", "pid", "reference",
 ]
-__version__ = "0.1.0"
+__version__ = "0.2.0"   # the one version: pyproject.toml, book footer, PDF, CITATION.cff, CHANGELOG.md
