@@ -74,3 +74,21 @@ def slider_frame_check():
 # ============================================================================
 # <<< browser fixtures
 # ============================================================================
+
+
+# ============================================================================
+# >>> web fixtures (tests/test_offline.py, tests/test_a11y.py; tests/page_visit.py)
+# ============================================================================
+@pytest.fixture(scope="session")
+def book_visit(chromium, book_html_dir, artifacts_dir):
+    """Every page of the book visited once as file://, network blocked: offline checks, axe
+    in both themes, alt texts, sliders, interactive figures, self-checks (tests/page_visit.py)."""
+    import page_visit
+
+    try:
+        return page_visit.visit_book(chromium, book_html_dir, artifacts_dir)
+    except FileNotFoundError as exc:
+        pytest.fail(str(exc), pytrace=False)
+# ============================================================================
+# <<< web fixtures
+# ============================================================================

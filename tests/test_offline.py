@@ -18,81 +18,35 @@ any such request is an attempt to reach another host.  On every page:
 
 and Sphinx's search page finds a chapter from file:// (its index is loaded
 with a script tag, searchindex.js).  A self-test proves the blocking catches a
-page that asks a CDN.
+page that asks a CDN.  The pages are visited once for this file and
+tests/test_a11y.py together (tests/page_visit.py, fixture ``book_visit``).
 """
 from __future__ import annotations
-
-import re
-import time
 
 import pytest
 
 import browser_support as bs
-from test_selfcheck import pages_with_selfchecks, type_wrong_and_right
-
-PAGES = bs.toc_pages()
-BLOCK_ALL = ["http://*", "https://*", "ws://*", "wss://*", "ftp://*"]
-FRAMES_TAG = re.compile(r"<[a-zA-Z][^>]*\sdata-ehdob-frames(?:[\s=>/])")
+from page_visit import BLOCK_ALL, offline_problems
 
 
-@pytest.fixture(scope="module")
+@pytest.mark.browser
+def test_every_page_works_from_file_without_network(book_visit):
+    failures = book_visit["offline"]
+    assert not failures, "pages that need the network or fail from file://:\n" + "\n".join(
+        f"{doc}:\n  " + "\n  ".join(p) for doc, p in failures.items())
+    assert book_visit["frames"] >= 1, "no kernel-free interactive figure was exercised"
+    assert book_visit["selfchecks_expected"] >= 10
+    assert book_visit["selfchecks"] == book_visit["selfchecks_expected"]
+
+
+@pytest.fixture
 def offline(chromium):
-    """The session's chromium with every network request blocked (lifted afterwards)."""
     chromium.execute_cdp_cmd("Network.enable", {})
     chromium.execute_cdp_cmd("Network.setBlockedURLs", {"urls": BLOCK_ALL})
     try:
         yield chromium
     finally:
         chromium.execute_cdp_cmd("Network.setBlockedURLs", {"urls": []})
-
-
-def _problems(rep: bs.PageReport) -> list[str]:
-    out = []
-    if rep.foreign_requests:
-        out.append(f"network requests (blocked): {rep.foreign_requests}")
-    if rep.failed_requests:
-        out.append(f"failed requests: {rep.failed_requests}")
-    if rep.console_errors:
-        out.append(f"console errors: {rep.console_errors}")
-    if rep.math_unrendered or (rep.math_elements and not rep.mjx_containers):
-        out.append(f"{rep.math_unrendered} of {rep.math_elements} math elements not typeset")
-    if rep.raw_tex:
-        out.append(f"raw TeX: {rep.raw_tex}")
-    if rep.broken_images:
-        out.append(f"images missing or empty: {rep.broken_images}")
-    if rep.widgets_rendered != rep.widget_views:
-        out.append(f"only {rep.widgets_rendered} of {rep.widget_views} widgets rendered")
-    return out
-
-
-@pytest.mark.browser
-def test_every_page_works_from_file_without_network(offline, book_html_dir):
-    root = book_html_dir.resolve().as_uri() + "/"
-    selfchecks = pages_with_selfchecks(book_html_dir)
-    assert selfchecks, "no self-check on any page"
-    failures, checked = {}, {"frames": 0, "selfchecks": 0}
-    for doc in PAGES:
-        rep = bs.load_page(offline, f"{root}{doc}.html", root)
-        problems = _problems(rep)
-        html = (book_html_dir / f"{doc}.html").read_text(encoding="utf8")
-        if FRAMES_TAG.search(html):
-            for container in bs.find_frame_sliders(offline):
-                try:
-                    bs.assert_slider_changes_frame(offline, container)
-                    checked["frames"] += 1
-                except AssertionError as exc:
-                    problems.append(f"interactive figure: {exc}")
-        for qid in selfchecks.get(doc, []):
-            bad = type_wrong_and_right(offline, qid)
-            checked["selfchecks"] += 1
-            if bad:
-                problems.append(f"self-check {bad}")
-        if problems:
-            failures[doc] = problems
-    assert not failures, "pages that need the network or fail from file://:\n" + "\n".join(
-        f"{doc}:\n  " + "\n  ".join(p) for doc, p in failures.items())
-    assert checked["frames"] >= 1, "no kernel-free interactive figure was exercised"
-    assert checked["selfchecks"] == sum(map(len, selfchecks.values()))
 
 
 @pytest.mark.browser
@@ -102,7 +56,7 @@ def test_search_works_from_file(offline, book_html_dir):
 
     root = book_html_dir.resolve().as_uri() + "/"
     rep = bs.load_page(offline, f"{root}search.html?q=disturbance+observer", root)
-    assert not _problems(rep), _problems(rep)
+    assert not offline_problems(rep), offline_problems(rep)
     WebDriverWait(offline, 30).until(
         lambda d: d.find_elements(By.CSS_SELECTOR, "#search-results li a")
         or "did not match" in (d.find_element(By.ID, "search-results").text or ""))
@@ -121,7 +75,6 @@ SELFTEST_CDN_PAGE = """<!doctype html><html><head><meta charset="utf-8"><link re
 def test_selftest_blocking_catches_a_cdn_request(offline, tmp_path):
     (tmp_path / "cdn.html").write_text(SELFTEST_CDN_PAGE, encoding="utf8")
     root = tmp_path.resolve().as_uri() + "/"
-    rep = bs.load_page(offline, root + "cdn.html", root)
-    problems = _problems(rep)
+    problems = offline_problems(bs.load_page(offline, root + "cdn.html", root))
     assert any("cdn.jsdelivr.net" in p for p in problems), problems
     assert any("missing-figure.png" in p for p in problems), problems
