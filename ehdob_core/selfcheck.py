@@ -43,7 +43,7 @@ import numpy as np
 
 # QUESTIONS itself is left out of __all__: the API reference would print the whole dict.
 __all__ = ["Question", "get", "ids", "by_chapter", "parse_answer", "judge", "check",
-           "format_number", "ANSWER_PATTERN", "TRIMMED", "reaching_time_bound", "PRIMER_EXAMPLE"]
+           "format_number", "ANSWER_PATTERN", "TRIMMED", "PRIMER_EXAMPLE"]
 
 #: What counts as a number (the whole trimmed text must match; ASCII digits only), mirrored
 #: verbatim in ``book/_ext/static/ehdob-selfcheck.js``.
@@ -264,30 +264,16 @@ def _omega_f_limit_gsmc() -> float:
     return float(10 ** brentq(max_re, 2.0, 5.0, xtol=1e-9))
 
 
-def reaching_time_bound(s0: float, q: float, d_max: float) -> float:
-    """Longest reaching time of ṡ = −q sgn(s) + d, |d| ≤ d_max < q: ``|s(0)|/(q − d_max)``.
-
-    Along any solution d|s|/dt = −q + d sgn(s) ≤ −(q − d_max) while s ≠ 0, so
-    |s| reaches 0 no later than |s(0)|/(q − d_max), and exactly then for the
-    worst disturbance d = d_max sgn(s).
-    """
-    for name, v in (("s0", s0), ("q", q), ("d_max", d_max)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"{name} must be a finite real number, got {v!r}")
-    if d_max < 0:
-        raise ValueError(f"d_max must be ≥ 0, got {d_max!r}")
-    if not q > d_max:
-        raise ValueError(f"q must exceed d_max (reaching condition), got q={q!r}, d_max={d_max!r}")
-    return abs(s0) / (q - d_max)
-
-
-#: The primer's example: double integrator ẍ = u + d, |d| ≤ D, s = ẋ + λx, u = −λẋ − q sgn(s).
-PRIMER_EXAMPLE = {"x0": 1.0, "v0": 0.0, "lam": 2.0, "q": 1.5, "d_max": 0.5}
+#: The primer's plant and relay (chapter "sliding-mode primer", ehdob_core.primer): ẋ₁ = x₂,
+#: ẋ₂ = u + d, |d| ≤ D, s = c x₁ + x₂; its c, q, D, from another of its starting points.
+PRIMER_EXAMPLE = {"x1": -1.5, "x2": -2.0, "c": 1.0, "q": 1.0, "D": 0.5}
 
 
 def _primer_reaching_time() -> float:
+    from . import primer
+
     e = PRIMER_EXAMPLE
-    return reaching_time_bound(e["v0"] + e["lam"] * e["x0"], e["q"], e["d_max"])
+    return primer.reaching_time_bound(primer.switching_value(e["x1"], e["x2"], e["c"]), e["q"], e["D"])
 
 
 # ----------------------------------------------------------------------------- the registry
@@ -426,12 +412,12 @@ _LIST = [
     ),
     Question(
         "primer-reaching-time", "primer",
-        prompt=(r"A double integrator $\ddot x = u + d$ with $|d| \le D$ = {d_max:g} is driven by "
-                r"$u = -\lambda\dot x - q\,\mathrm{{sgn}}(s)$ on the switching line $s = \dot x + \lambda x$, "
-                r"$\lambda$ = {lam:g}, $q$ = {q:g}, from $x(0)$ = {x0:g}, $\dot x(0)$ = {v0:g}. "
+        prompt=(r"The primer's double integrator $\dot x_1 = x_2$, $\dot x_2 = u + d$ with $|d| \le D$ = {D:g} "
+                r"and its relay on the switching line $s = c x_1 + x_2$, $c$ = {c:g}, $q$ = {q:g}, which makes "
+                r"$\dot s = -q\,\mathrm{{sgn}}(s) + d$, starts at $x(0)$ = ({x1:g}, {x2:g}). "
                 r"What is the longest possible reaching time (worst disturbance), in s?").format(**PRIMER_EXAMPLE),
         unit="s", compute=_primer_reaching_time, rel_tol=0.02,
-        hint=r"Along the motion $\dot s = -q\,\mathrm{sgn}(s) + d$, so $|s|$ shrinks at least at the rate $q - D$.",
+        hint=r"$|s|$ shrinks at least at the rate $q - D$; first compute $s(0)$.",
         answer=r"$t_r \le |s(0)|/(q - D)$ = {value} s, reached exactly when $d = D\,\mathrm{sgn}(s)$.",
         why_tolerance="2 %: exact formula",
     ),

@@ -117,17 +117,17 @@ def _rms_by_ivp(scheme, t_final=2.0):
 
 def _primer_reaching_time_by_ivp():
     e = S.PRIMER_EXAMPLE
-    lam, q, D = e["lam"], e["q"], e["d_max"]
+    c, q, D = e["c"], e["q"], e["D"]
 
     def rhs(t, z):
-        x, v = z
-        s = v + lam * x
-        u = -lam * v - q * np.sign(s)
-        return [v, u + D * np.sign(s)]           # the worst disturbance pushes s away from 0
+        x1, x2 = z
+        s = c * x1 + x2
+        u = -c * x2 - q * np.sign(s)              # the relay: ds/dt = -q sgn(s) + d
+        return [x2, u + D * np.sign(s)]           # the worst disturbance pushes s away from 0
 
-    hit = lambda t, z: z[1] + lam * z[0]
+    hit = lambda t, z: c * z[0] + z[1]
     hit.terminal = True
-    sol = solve_ivp(rhs, (0, 100), [e["x0"], e["v0"]], events=hit, rtol=1e-11, atol=1e-12, max_step=0.01)
+    sol = solve_ivp(rhs, (0, 100), [e["x1"], e["x2"]], events=hit, rtol=1e-11, atol=1e-12, max_step=0.01)
     return float(sol.t_events[0][0])
 
 
@@ -233,8 +233,6 @@ def test_parse_answer_rules():
 def test_registry_errors_name_the_problem():
     with pytest.raises(KeyError, match="did you mean 'ch02-q-bandwidth'"):
         S.get("ch02-q-bandwith")
-    with pytest.raises(ValueError, match="q must exceed d_max"):
-        S.reaching_time_bound(1.0, 0.5, 0.5)
     with pytest.raises(ValueError, match="exactly one of rel_tol and abs_tol"):
         S.Question("ch01-x", "01", "p", "1", lambda: 1.0, "h", rel_tol=0.1, abs_tol=0.1)
 
