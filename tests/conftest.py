@@ -92,3 +92,32 @@ def book_visit(chromium, book_html_dir, artifacts_dir):
 # ============================================================================
 # <<< web fixtures
 # ============================================================================
+
+
+# ============================================================================
+# >>> tiny books (tests/test_book_build.py, tests/test_reader_view.py)
+# ============================================================================
+@pytest.fixture(scope="session")
+def clean_tiny_book(tmp_path_factory):
+    """(book, build process) of a one-chapter copy of the book that must build: a good cell,
+    ``chapter.setup()`` and a declared figure, built with ``MPLBACKEND=Agg`` in the environment
+    (the environment that once removed every figure: the figure must still be drawn)."""
+    from test_book_build import GOOD_CELL, SETUP_CELL, _build, _make_book
+
+    book = _make_book(tmp_path_factory.mktemp("clean-book"), cells=(GOOD_CELL, SETUP_CELL), figure=True)
+    return book, _build(book, MPLBACKEND="Agg")
+
+
+@pytest.fixture(scope="session")
+def faulty_tiny_book(tmp_path_factory):
+    """(book, build process) of a copy with two independent faults, found by different tests:
+    a broken reference in the intro (a Sphinx warning: the build must fail) and the figure bug
+    put back (no ``chapter.setup()``, ``MPLBACKEND=Agg``: the reader-view checks must fail on the
+    page that ``--keep-going`` still writes)."""
+    from test_book_build import GOOD_CELL, _build, _make_book
+
+    book = _make_book(tmp_path_factory.mktemp("faulty-book"), cells=(GOOD_CELL,), figure=True, sphinx_warning=True)
+    return book, _build(book, MPLBACKEND="Agg")
+# ============================================================================
+# <<< tiny books
+# ============================================================================

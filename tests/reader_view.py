@@ -211,15 +211,19 @@ class PageView:
     viewport: int
 
 
-def view_page(driver, url: str, width: int, height: int = 1600) -> PageView:
-    """Load ``url`` in a window ``width`` px wide and measure what a reader sees."""
+def view_page(driver, url: str | None, width: int, height: int = 1600) -> PageView:
+    """Load ``url`` in a window ``width`` px wide and measure what a reader sees.
+
+    ``url=None`` measures the page already loaded (after :func:`browser_support.load_page`).
+    """
     from selenium.webdriver.support.ui import WebDriverWait
 
     driver.set_window_size(width, height)
-    driver.get(url)
-    WebDriverWait(driver, 30).until(lambda d: d.execute_script("return document.readyState") == "complete")
-    # widgets render after `load`: give the embed manager a moment
-    time.sleep(0.5)
+    if url is not None:
+        driver.get(url)
+        WebDriverWait(driver, 30).until(lambda d: d.execute_script("return document.readyState") == "complete")
+        # widgets render after `load`: give the embed manager a moment
+        time.sleep(0.5)
     r = driver.execute_async_script(_PAGE_JS)
     return PageView(width, r["colWidth"], r["images"], r["wide"], r["widgetAreas"], r["text"], r["codes"],
                     r["frames"], r["pageWidth"], r["viewport"])
@@ -269,6 +273,28 @@ def page_problems(view: PageView, figures: NotebookFigures | None) -> list[str]:
             p.append(f"[{w}px] a visible code cell of {c['lines']} lines (max {MAX_VISIBLE_CODE_LINES}): {c['head']!r}")
     if view.page_width > view.viewport + 2:
         p.append(f"[{w}px] the page scrolls sideways ({view.page_width} px wide in a {view.viewport} px window)")
+    return p
+
+
+def load_problems(rep) -> list[str]:
+    """What :func:`browser_support.load_page` found wrong: network, console, MathJax, images, widgets."""
+    p = []
+    if rep.foreign_requests:
+        p.append(f"requests leaving the local server (the book must work offline): {rep.foreign_requests}")
+    if rep.failed_requests:
+        p.append(f"failed requests: {rep.failed_requests}")
+    if rep.console_errors:
+        p.append(f"console errors: {rep.console_errors}")
+    if rep.math_unrendered:
+        p.append(f"{rep.math_unrendered} of {rep.math_elements} math elements not typeset by MathJax")
+    if rep.math_elements and not rep.mjx_containers:
+        p.append("page has math but no mjx-container: MathJax did not run")
+    if rep.raw_tex:
+        p.append(f"raw TeX left in the page text: {rep.raw_tex}")
+    if rep.broken_images:
+        p.append(f"images missing or empty: {rep.broken_images}")
+    if rep.widgets_rendered != rep.widget_views:
+        p.append(f"only {rep.widgets_rendered} of {rep.widget_views} ipywidgets rendered")
     return p
 
 

@@ -37,9 +37,19 @@ def _notebook(*sources: str) -> dict:
 
 GOOD_CELL = "x = 6 * 7\nassert x == 42\nprint('the answer is', x)"
 FAILING_CELL = "raise RuntimeError('injected failure for the build test')"
+SETUP_CELL = "from ehdob_core import chapter\nchapter.setup()"
+#: A declared figure (tests/reader_view.py counts it from this metadata).
+FIGURE_CELL = {
+    "cell_type": "code", "execution_count": None, "outputs": [], "id": "fig-cell",
+    "metadata": {"mystnb": {"figure": {"caption": "A sine wave.", "name": "fig-tiny-sine"},
+                            "image": {"alt": "One period of a sine wave."}}},
+    "source": "import numpy as np\nimport matplotlib.pyplot as plt\nt = np.linspace(0, 1, 50)\n"
+              "fig, ax = plt.subplots(figsize=(4, 2))\nax.plot(t, np.sin(2 * np.pi * t))\nplt.show()",
+}
 
 
-def _make_book(dest: Path, *, failing_cell: bool = False, sphinx_warning: bool = False) -> Path:
+def _make_book(dest: Path, *, cells=(GOOD_CELL,), figure: bool = False, sphinx_warning: bool = False) -> Path:
+    """A copy of the book's configuration (real _config.yml, _ext, bibliography) with one chapter."""
     book = dest / "book"
     book.mkdir()
     shutil.copy2(BOOK / "_config.yml", book / "_config.yml")
@@ -52,23 +62,26 @@ def _make_book(dest: Path, *, failing_cell: bool = False, sphinx_warning: bool =
         pytest.fail("book/_vendor is missing: run `bash scripts/fetch_assets.sh` (scripts/build_book.sh does it)",
                     pytrace=False)
     (book / "_vendor").symlink_to(vendor, target_is_directory=True)
-    (book / "_toc.yml").write_text("format: jb-book\nroot: intro\nchapters:\n  - file: notebooks/tiny\n", encoding="utf8")
+    (book / "_toc.yml").write_text("format: jb-book\nroot: intro\nparts:\n  - caption: Chapters\n    numbered: true\n"
+                                   "    chapters:\n      - file: notebooks/tiny\n", encoding="utf8")
     intro = "# Tiny book\n\nA copy of the book's configuration with one chapter.\n"
     if sphinx_warning:
         intro += "\nSee {ref}`a-label-that-does-not-exist`.\n"
     (book / "intro.md").write_text(intro, encoding="utf8")
     (book / "notebooks").mkdir()
-    cells = [GOOD_CELL] + ([FAILING_CELL] if failing_cell else [])
-    (book / "notebooks" / "tiny.ipynb").write_text(json.dumps(_notebook(*cells), indent=1), encoding="utf8")
+    nb = _notebook(*cells)
+    if figure:
+        nb["cells"].append(FIGURE_CELL)
+    (book / "notebooks" / "tiny.ipynb").write_text(json.dumps(nb, indent=1), encoding="utf8")
     return book
 
 
-def _build(book: Path) -> subprocess.CompletedProcess:
+def _build(book: Path, **env_extra) -> subprocess.CompletedProcess:
     env = dict(os.environ)
-    env.update(EHDOB_BOOK_DIR=str(book), EHDOB_SKIP_SETUP="1", EHDOB_VENV=sys.prefix)
+    env.update(EHDOB_BOOK_DIR=str(book), EHDOB_SKIP_SETUP="1", EHDOB_VENV=sys.prefix, **env_extra)
     return subprocess.run(
         ["bash", str(ROOT / "scripts" / "build_book.sh")],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=600,
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=600, check=False,
     )
 
 
@@ -76,9 +89,8 @@ def _log(proc: subprocess.CompletedProcess) -> str:
     return (proc.stdout or "") + "\n" + (proc.stderr or "")
 
 
-def test_clean_copy_builds(tmp_path):
-    book = _make_book(tmp_path)
-    proc = _build(book)
+def test_clean_copy_builds(clean_tiny_book):
+    book, proc = clean_tiny_book
     assert proc.returncode == 0, f"the clean copy must build:\n{_log(proc)[-4000:]}"
     index = book / "_build" / "html" / "index.html"
     assert index.is_file()
@@ -88,16 +100,15 @@ def test_clean_copy_builds(tmp_path):
 
 
 def test_failing_cell_fails_the_build(tmp_path):
-    book = _make_book(tmp_path, failing_cell=True)
+    book = _make_book(tmp_path, cells=(GOOD_CELL, FAILING_CELL))
     proc = _build(book)
     log = _log(proc)
     assert proc.returncode != 0, f"a cell error must fail the build:\n{log[-4000:]}"
     assert "injected failure for the build test" in log, f"failed, but not because of the injected cell:\n{log[-4000:]}"
 
 
-def test_sphinx_warning_fails_the_build(tmp_path):
-    book = _make_book(tmp_path, sphinx_warning=True)
-    proc = _build(book)
+def test_sphinx_warning_fails_the_build(faulty_tiny_book):
+    _, proc = faulty_tiny_book
     log = _log(proc)
     assert proc.returncode != 0, f"a Sphinx warning must fail the build (-W):\n{log[-4000:]}"
     assert "a-label-that-does-not-exist" in log, f"failed, but not because of the injected warning:\n{log[-4000:]}"
@@ -109,7 +120,7 @@ def _nbval(nb_path: Path) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "pytest", "-c", str(ROOT / "pyproject.toml"), "--rootdir", str(ROOT),
          "-p", "no:cacheprovider", "-q", str(nb_path)],
-        cwd=ROOT, capture_output=True, text=True, timeout=600,
+        cwd=ROOT, capture_output=True, text=True, timeout=600, check=False,
     )
 
 

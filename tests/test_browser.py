@@ -1,12 +1,13 @@
-"""The built book in a real browser, offline.
+"""The built book's HTML, and self-tests of the browser checks.
 
-Serves book/_build/html on 127.0.0.1 and drives Debian's headless chromium
-(every other host unresolvable).  For every page of book/_toc.yml: no failed
-request, no request leaving the local server, no console error, all math
-rendered by MathJax (no raw TeX left), every <img> loaded with a non-zero
-size, every ipywidget rendered; a full-page screenshot goes to tests/artifacts/.
-
-The self-tests at the end prove that these checks can fail.
+The static checks here read the built HTML (no remote asset, every TOC page
+built).  The page checks themselves run where each page is visited anyway:
+tests/test_reader_view.py (served on 127.0.0.1: requests, console, MathJax,
+images, widgets, and what a reader sees at two widths) and
+tests/test_offline.py / tests/test_a11y.py (opened as file:// with the
+network blocked: the same, plus axe, sliders and self-checks), so each page is
+loaded as few times as possible.  The self-tests below prove that the load
+checks (tests/browser_support.py) and the slider check can fail.
 """
 from __future__ import annotations
 
@@ -44,51 +45,6 @@ def test_every_toc_page_was_built(book_html_dir):
 
 
 # ----------------------------------------------------------------------------- per page, in chromium
-@pytest.mark.browser
-@pytest.mark.parametrize("docname", PAGES)
-def test_page_renders_offline(docname, chromium, book_url, book_html_dir, artifacts_dir):
-    assert (book_html_dir / f"{docname}.html").is_file(), f"{docname}.html not built: run scripts/build_book.sh"
-    rep = bs.load_page(chromium, f"{book_url}{docname}.html", book_url)
-    shot = bs.save_full_screenshot(chromium, artifacts_dir / _artifact_name(docname))
-
-    problems = []
-    if rep.foreign_requests:
-        problems.append(f"requests leaving the local server (the book must work offline): {rep.foreign_requests}")
-    if rep.failed_requests:
-        problems.append(f"failed requests: {rep.failed_requests}")
-    if rep.console_errors:
-        problems.append(f"console errors: {rep.console_errors}")
-    if rep.math_unrendered:
-        problems.append(f"{rep.math_unrendered} of {rep.math_elements} math elements not typeset by MathJax")
-    if rep.math_elements and not rep.mjx_containers:
-        problems.append("page has math but no mjx-container: MathJax did not run")
-    if rep.raw_tex:
-        problems.append(f"raw TeX left in the page text: {rep.raw_tex}")
-    if rep.broken_images:
-        problems.append(f"images missing or empty: {rep.broken_images}")
-    if rep.widgets_rendered != rep.widget_views:
-        problems.append(f"only {rep.widgets_rendered} of {rep.widget_views} ipywidgets rendered")
-    assert not problems, f"{docname} (screenshot {shot}):\n  " + "\n  ".join(problems)
-
-
-@pytest.mark.browser
-def test_interactive_figures_change_frame(chromium, book_url, book_html_dir, artifacts_dir, slider_frame_check):
-    """Every kernel-free interactive figure (``[data-ehdob-frames]``) reacts to its slider."""
-    pages = [d for d in PAGES
-             if (book_html_dir / f"{d}.html").is_file()
-             and FRAMES_TAG.search((book_html_dir / f"{d}.html").read_text(encoding="utf8"))]
-    # the interactive-tuning chapter must carry one: its absence is a failure, not a skip
-    assert "notebooks/05-interactive-tuning" in pages, "chapter 05 has no data-ehdob-frames interactive figure"
-    for docname in pages:
-        rep = bs.load_page(chromium, f"{book_url}{docname}.html", book_url)
-        assert not rep.console_errors, f"{docname}: console errors {rep.console_errors}"
-        containers = bs.find_frame_sliders(chromium)
-        assert containers, f"{docname}.html mentions data-ehdob-frames but no such element is in the DOM"
-        for i, container in enumerate(containers):
-            slider_frame_check(chromium, container)
-            container.screenshot(str(artifacts_dir / _artifact_name(f"{docname}-frames-{i}")))
-
-
 # ----------------------------------------------------------------------------- self-tests of the checks
 SELFTEST_BAD_PAGE = r"""<!doctype html><html><head><meta charset="utf-8">
 <link rel="icon" href="data:,">

@@ -8,8 +8,8 @@ they are missing, fails instead when CI is set).
   grid), served on 127.0.0.1: every slider moved with the keyboard changes the
   displayed image, the settings label and the metrics text, to exactly the
   precomputed frame of the new grid point.
-* The built book's chapter page, when the book has been built: the same check
-  on the real page (the book-wide test in test_browser.py also covers it).
+(The built book's chapter page is covered by tests/test_offline.py, which moves
+every kernel-free slider of every page.)
 """
 from __future__ import annotations
 
@@ -92,18 +92,3 @@ def test_generated_frames_page_reacts_to_sliders(chromium, tmp_path, frameset, s
         (container,) = bs.find_frame_sliders(chromium)
         slider_frame_check(chromium, container)          # the book harness' own check (first slider)
         _check_every_slider(chromium, container, expected)
-
-
-def test_built_book_page_reacts_to_sliders(chromium, artifacts_dir, slider_frame_check):
-    if not BOOK_PAGE.is_file():
-        pytest.skip(f"{BOOK_PAGE} not built (build the book with scripts/build_book.sh); "
-                    "test_browser.py checks every built page")
-    with bs.serve_directory(bs.BOOK_HTML) as url:
-        rep = bs.load_page(chromium, url + "notebooks/05-interactive-tuning.html", url)
-        assert not rep.console_errors, rep.console_errors
-        containers = bs.find_frame_sliders(chromium)
-        assert containers, "the chapter page has no [data-ehdob-frames] figure"
-        for i, container in enumerate(containers):
-            slider_frame_check(chromium, container)
-            _check_every_slider(chromium, container)
-            container.screenshot(str(artifacts_dir / f"notebooks__05-interactive-tuning-frames-own-{i}.png"))

@@ -373,7 +373,6 @@ def _enabled(slider) -> bool:
 # =============================================================================== the test
 @pytest.mark.parametrize("name", list(CHAPTERS))
 def test_live_sliders_respond_to_keyboard_and_mouse(chromium, jupyter_server, name):
-    from selenium.webdriver.common.by import By
 
     driver, frontend = chromium, CHAPTERS[name]
     try:

@@ -12,7 +12,6 @@ import base64
 import html.parser
 import io
 import json
-import os
 
 import numpy as np
 import pytest

@@ -1,8 +1,12 @@
 """The reader's view of the built book: every figure shown, nothing a reader should not see.
 
-For every page of book/_toc.yml, in headless chromium at 1280 px and 400 px
-(a laptop and a phone), the page fails when
+For every page of book/_toc.yml, served on 127.0.0.1 to headless chromium
+(every other host unresolvable) at 1280 px and 400 px (a laptop and a phone),
+the page fails when
 
+* a request fails or leaves the local server, the console reports an error,
+  MathJax leaves maths untypeset or raw TeX, an image does not load or an
+  ipywidget does not render;
 * it shows fewer rendered images than its notebook draws (counted from the
   notebook's figure metadata and its executed copy, independently of the
   page), or a figure without a numbered caption;
@@ -22,11 +26,6 @@ copy with ``chapter.setup()`` to pass them.
 """
 from __future__ import annotations
 
-import json
-import os
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -69,7 +68,14 @@ def test_reader_view(docname, chromium, book_url, book_html_dir, artifacts_dir):
     shots = []
     try:
         for width in rv.WIDTHS:
-            view = rv.view_page(chromium, f"{book_url}{docname}.html", width)
+            url = f"{book_url}{docname}.html"
+            if width == rv.WIDTHS[0]:
+                # the first visit also checks what the served page loads (requests, console, MathJax, images)
+                chromium.set_window_size(width, 1600)
+                problems += rv.load_problems(bs.load_page(chromium, url, book_url))
+                view = rv.view_page(chromium, None, width)
+            else:
+                view = rv.view_page(chromium, url, width)
             shots.append(bs.save_full_screenshot(
                 chromium, artifacts_dir / "reader" / f"{docname.replace('/', '__')}-{width}.png"))
             problems += rv.page_problems(view, figures)
@@ -79,56 +85,20 @@ def test_reader_view(docname, chromium, book_url, book_html_dir, artifacts_dir):
 
 
 # ----------------------------------------------------------------------------- the checks can fail
-FIGURE_CELL = {
-    "cell_type": "code", "execution_count": None, "outputs": [], "id": "fig-cell",
-    "metadata": {"mystnb": {"figure": {"caption": "A sine wave.", "name": "fig-tiny-sine"},
-                            "image": {"alt": "One period of a sine wave."}}},
-    "source": "import numpy as np\nimport matplotlib.pyplot as plt\nt = np.linspace(0, 1, 50)\n"
-              "fig, ax = plt.subplots(figsize=(4, 2))\nax.plot(t, np.sin(2 * np.pi * t))\nplt.show()",
-}
-
-
-def _tiny_book(dest: Path, with_setup: bool) -> Path:
-    book = dest / "book"
-    book.mkdir()
-    for name in ("_config.yml", "references.bib"):
-        shutil.copy2(BOOK / name, book / name)
-    shutil.copytree(BOOK / "_ext", book / "_ext", ignore=shutil.ignore_patterns("__pycache__"))
-    if (BOOK / "_static").is_dir():
-        shutil.copytree(BOOK / "_static", book / "_static")
-    (book / "_vendor").symlink_to(BOOK / "_vendor", target_is_directory=True)
-    (book / "_toc.yml").write_text("format: jb-book\nroot: intro\nparts:\n  - caption: Chapters\n    numbered: true\n"
-                                   "    chapters:\n      - file: notebooks/tiny\n", encoding="utf8")
-    (book / "intro.md").write_text("# Tiny book\n\nOne chapter.\n", encoding="utf8")
-    (book / "notebooks").mkdir()
-    setup = "from ehdob_core import chapter\nchapter.setup()" if with_setup else "print('no chapter.setup()')"
-    nb = {"cells": [{"cell_type": "markdown", "id": "t", "metadata": {}, "source": "# Tiny\n\nA sine wave (a reference to it would fail the build when it is missing)."},
-                    {"cell_type": "code", "execution_count": None, "outputs": [], "id": "s", "metadata": {},
-                     "source": setup},
-                    FIGURE_CELL],
-          "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"},
-                       "language_info": {"name": "python"}},
-          "nbformat": 4, "nbformat_minor": 5}
-    (book / "notebooks" / "tiny.ipynb").write_text(json.dumps(nb, indent=1), encoding="utf8")
-    env = dict(os.environ, EHDOB_BOOK_DIR=str(book), EHDOB_SKIP_SETUP="1", EHDOB_VENV=sys.prefix,
-               MPLBACKEND="Agg")    # the environment of the old build script: the bug
-    proc = subprocess.run(["bash", str(ROOT / "scripts" / "build_book.sh")], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return book
-
-
 @pytest.mark.browser
-@pytest.mark.parametrize("with_setup", [False, True], ids=["bug-put-back-fails", "chapter-setup-passes"])
-def test_reader_checks_catch_missing_figures(with_setup, tmp_path, chromium):
-    book = _tiny_book(tmp_path, with_setup)
-    src = book / "notebooks" / "tiny.ipynb"
-    figures = rv.notebook_figures(src, book / "_build" / "jupyter_execute" / "notebooks" / "tiny.ipynb")
+@pytest.mark.parametrize("case", ["bug-put-back-fails", "chapter-setup-passes"])
+def test_reader_checks_catch_missing_figures(case, request, chromium):
+    """The figure bug put back (no chapter.setup(), MPLBACKEND=Agg) fails the checks; chapter.setup() passes them."""
+    book, proc = request.getfixturevalue("faulty_tiny_book" if case.startswith("bug") else "clean_tiny_book")
+    page = book / "_build" / "html" / "notebooks" / "tiny.html"
+    assert page.is_file(), proc.stdout[-3000:] + proc.stderr[-3000:]
+    figures = rv.notebook_figures(book / "notebooks" / "tiny.ipynb",
+                                  book / "_build" / "jupyter_execute" / "notebooks" / "tiny.ipynb")
     with bs.serve_directory(book / "_build" / "html") as url:
         view = rv.view_page(chromium, url + "notebooks/tiny.html", 1280)
     problems = rv.figure_problems(figures) + rv.page_problems(view, figures)
     chromium.set_window_size(1280, 1600)
-    if with_setup:
+    if case.startswith("chapter"):
         assert not problems, problems
     else:
         assert any("drew no image" in p for p in problems), problems
