@@ -1,4 +1,4 @@
-"""Fast live explorers of chapters 02 and 03, and their kernel-free versions.
+"""Fast live explorers of the DOB and GSMC chapters, and their kernel-free versions.
 
 An explorer is one matplotlib figure, created once, whose lines are updated in
 place (``Line2D.set_data``) and rendered to PNG bytes on the Agg canvas; the
@@ -6,15 +6,15 @@ static part of the figure (axes, ticks, labels, legend) is drawn once per set
 of axis limits and blitted under the moving lines.  In Jupyter the PNG is shown
 in an ``ipywidgets.Image`` next to the sliders of :mod:`ehdob_core.sliders`.
 
-* :class:`DobTauExplorer` (chapter 02): Bode magnitudes of the Q-filter
+* :class:`DobTauExplorer` (the DOB chapter): Bode magnitudes of the Q-filter
   ``Q`` and ``1 − Q`` (Eq. (7)) and of the disturbance response ``G_DY``
   (Eq. (5)) against the bare plant, for one τ; the title gives the small-gain
   value ‖QΔ‖∞ and the observer's noise gain.  The frequency responses are
   evaluated on a fixed grid: ``G_p(jω)``, ``G_n(jω)`` once, ``Q(jω)`` per
-  update, and ``G_DY`` from Eq. (5) (chapter 02 checks that Eq. (5) equals the
+  update, and ``G_DY`` from Eq. (5) (the DOB chapter checks that Eq. (5) equals the
   package's interconnected loop).  At small τ the frequency axis grows to
   100/τ so the Q-filter's roll-off stays in view.
-* :class:`GsmcExplorer` (chapter 03): the LQR weight q₁ (hence k, with the
+* :class:`GsmcExplorer` (the GSMC chapter): the LQR weight q₁ (hence k, with the
   other weights of :data:`ehdob_core.gsmc.PAPER_LQR_Q`) and the switching gain
   q: the tracking error predicted by Eq. (18) and simulated on the paper's
   scenario, and the controller output v.  Simulations are cached (moving q
@@ -321,10 +321,10 @@ class Explorer:
 
 
 # ---------------------------------------------------------------------------
-# chapter 02: the Q-filter, 1 − Q and G_DY against τ
+# the DOB chapter: the Q-filter, 1 − Q and G_DY against τ
 # ---------------------------------------------------------------------------
 class DobTauExplorer(Explorer):
-    """Chapter 02's τ explorer: |Q|, |1 − Q| (Eq. (7)) and |G_DY| (Eq. (5)) for one τ.
+    """The DOB chapter's τ explorer: |Q|, |1 − Q| (Eq. (7)) and |G_DY| (Eq. (5)) for one τ.
 
     Parameters
     ----------
@@ -444,10 +444,10 @@ class DobTauExplorer(Explorer):
 
 
 # ---------------------------------------------------------------------------
-# chapter 03: k (through the LQR weight q₁) and q
+# the GSMC chapter: k (through the LQR weight q₁) and q
 # ---------------------------------------------------------------------------
 class GsmcExplorer(Explorer):
-    """Chapter 03's explorer: LQR weight q₁ (hence k) and switching gain q of DOB+GSMC.
+    """The GSMC chapter's explorer: LQR weight q₁ (hence k) and switching gain q of DOB+GSMC.
 
     Left: the tracking error predicted by Eq. (18) from the paper's initial
     state (dashed) and simulated on the paper's full scenario (solid); right:
@@ -666,10 +666,10 @@ def _fmt_pole(z: complex) -> str:
 # one-call entry points for the chapters
 # ---------------------------------------------------------------------------
 def dob_tau_explorer(**kwargs) -> DobTauExplorer:
-    """Chapter 02's τ explorer (display it: live widgets in Jupyter, precomputed frames in the book)."""
+    """The DOB chapter's τ explorer (display it: live widgets in Jupyter, precomputed frames in the book)."""
     return DobTauExplorer(**kwargs)
 
 
 def gsmc_explorer(**kwargs) -> GsmcExplorer:
-    """Chapter 03's q₁/q explorer (display it: live widgets in Jupyter, precomputed frames in the book)."""
+    """The GSMC chapter's q₁/q explorer (display it: live widgets in Jupyter, precomputed frames in the book)."""
     return GsmcExplorer(**kwargs)

@@ -160,7 +160,7 @@ def require_theorem1(params: PaperParams = PAPER) -> None:
         raise ValueError("k / c violate Theorem 1: " + "; ".join(chk.messages))
 
 
-#: Diagonal LQR weights (R = 1) that reproduce the paper's k to its printed digits (chapter 03).
+#: Diagonal LQR weights (R = 1) that reproduce the paper's k to its printed digits (the GSMC chapter).
 PAPER_LQR_Q = (0.1, 0.01, 0.01)
 
 

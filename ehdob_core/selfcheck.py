@@ -260,7 +260,7 @@ def _omega_f_limit_gsmc() -> float:
         lam = closed_loop_poles("gsmc", _paper(), measurement="differentiator", omega_f=float(10 ** log_w))
         return float(lam.real.max())
 
-    # chapter 10: unstable at 100 rad/s, stable at 1e5 rad/s, one crossing in between
+    # the measuring chapter: unstable at 100 rad/s, stable at 1e5 rad/s, one crossing in between
     return float(10 ** brentq(max_re, 2.0, 5.0, xtol=1e-9))
 
 
@@ -353,7 +353,7 @@ _LIST = [
                r"the paper. What is $\|Q\Delta\|_\infty$ at the paper's $\tau$? Is the inner loop still "
                r"guaranteed to be stable?",
         unit="1", compute=lambda: _small_gain(omega_h=50.0), rel_tol=0.02,
-        hint=r"As in chapter 2, with `PAPER.replace(omega_h=50.0)`; compare the result with 1.",
+        hint=r"As in the DOB chapter, with `PAPER.replace(omega_h=50.0)`; compare the result with 1.",
         answer=r"{value} > 1: the small-gain test no longer guarantees the inner loop's stability at this $\tau$.",
         why_tolerance="2 %: grid resolution",
     ),
@@ -362,7 +362,7 @@ _LIST = [
         prompt=r"What is the critical sample time $T_c$ of the digital DOB + GSMC loop (zero-order hold), "
                r"the longest $T_s$ with a spectral radius below 1, in ms?",
         unit="ms", compute=_critical_sample_time_ms, rel_tol=0.02,
-        hint=r"The fast pole of chapter 3 sets it: bisect on the spectral radius of the sampled loop "
+        hint=r"The fast pole of the GSMC chapter sets it: bisect on the spectral radius of the sampled loop "
              r"(`eh.critical_sample_time`), or estimate it from $|\lambda_{fast}|\,T_c \approx 2$.",
         answer=r"$T_c$ = {value} ms: only a very fast sample rate keeps the sampled GSMC stable.",
         why_tolerance="2 %: the bisection tolerance is 1e-4; a reader's estimate from the fast pole is not accepted",

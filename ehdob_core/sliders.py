@@ -60,6 +60,7 @@ import numpy as np
 
 from .gsmc import PAPER_LQR_Q
 from .params import PAPER
+from .checks import TAU_MIN
 
 __all__ = ["SliderSpec", "SLIDERS", "spec", "widget", "frame_values", "frame_axis", "format_value",
            "series", "KEYBOARD_JS", "keyboard_fix"]
@@ -233,7 +234,7 @@ def _k_preset_spec() -> SliderSpec:
         _formatter=lambda v: short.get(v, presets[v][0] if v in presets else str(v)))
 
 
-_TAU_SERIES = series(1e-4, 0.3, (1, 1.5, 2, 3, 5, 7))
+_TAU_SERIES = series(TAU_MIN, 0.3, (1, 1.5, 2, 3, 5, 7))   # from the simulator's validated range
 _MS = 1e3
 
 
@@ -246,7 +247,7 @@ def _build() -> dict[str, SliderSpec]:
     add(SliderSpec(
         name="tau", symbol="τ", unit="ms", kind="series", default=PAPER.tau, scale=_MS,
         values=_TAU_SERIES,
-        frames=(1e-4, 3e-4, 1e-3, 3e-3, 7e-3, PAPER.tau, 0.03, 0.07, 0.15, 0.3),
+        frames=(TAU_MIN, 3e-4, 1e-3, 3e-3, 7e-3, PAPER.tau, 0.03, 0.07, 0.15, 0.3),
         meaning="Q-filter time constant of the DOB, Eq. (7)",
         source="default PAPER.tau (Sec. 4); range 0.1 ms (the simulator's validated minimum) to 300 ms "
                "(20× the paper's), six round values per decade"))
@@ -260,18 +261,18 @@ def _build() -> dict[str, SliderSpec]:
         name="lqr_q1", symbol="LQR weight q₁", unit="", kind="series", default=PAPER_LQR_Q[0],
         values=series(1e-8, 1e5), frames=(0.01, PAPER_LQR_Q[0], 1.0, 10.0, 100.0, 1e3, 1e4, 1e5),
         meaning="weight of the squared position error in the LQR design of k (Q = diag(q₁, q₂, q₃))",
-        source="default: ehdob_core.gsmc.PAPER_LQR_Q, the weights behind the paper's k (chapter 03); "
+        source="default: ehdob_core.gsmc.PAPER_LQR_Q, the weights behind the paper's k (the GSMC chapter); "
                "1-2-5 per decade"))
     for i, d in ((2, PAPER_LQR_Q[1]), (3, PAPER_LQR_Q[2])):
         add(SliderSpec(
             name=f"lqr_q{i}", symbol=f"LQR weight q{'₂₃'[i - 2]}", unit="", kind="series", default=d,
             values=series(1e-8, 1e5), frames=(d,),
             meaning=f"LQR weight of the {'speed' if i == 2 else 'acceleration'} error",
-            source="default: the weight that reproduces the paper's k (chapter 03)"))
+            source="default: the weight that reproduces the paper's k (the GSMC chapter)"))
     add(SliderSpec(
         name="lqr_r", symbol="LQR weight R", unit="", kind="series", default=1.0,
         values=series(1e-4, 100.0), frames=(1.0,),
-        meaning="LQR weight of the squared control", source="default: R = 1, with which the fit of chapter 03 "
+        meaning="LQR weight of the squared control", source="default: R = 1, with which the fit of the GSMC chapter "
         "reproduces the paper's k"))
     add(SliderSpec(
         name="phi", symbol="boundary layer φ", unit="deg/s²", kind="series", default=10.0,
@@ -284,7 +285,7 @@ def _build() -> dict[str, SliderSpec]:
         labels=("continuous", "0.1 ms", "0.5 ms", "1 ms", "2 ms", "3 ms", "5 ms", "10 ms"),
         frames=(None, 1e-3, 3e-3),
         meaning="sample time of a digital controller (None: continuous, as in the paper)",
-        source="not in the paper (its controller is continuous); chapter 06 finds the critical sample times"))
+        source="not in the paper (its controller is continuous); the digital chapter finds the critical sample times"))
     add(SliderSpec(
         name="amplitude", symbol="reference amplitude", unit="deg", kind="linear", default=PAPER.amplitude,
         lo=0.0, hi=30.0, step=0.5, readout_format=".3", frames=(2.0, 5.0, PAPER.amplitude, 20.0, 30.0),

@@ -38,10 +38,10 @@ def test_lqr_default_reproduces_the_papers_k():
 
 
 def test_tau_range_is_what_the_simulator_accepts_and_reads_in_ms():
-    from ehdob_core.simulate import _TAU_MIN
+    from ehdob_core.checks import TAU_MIN
 
     sp = sliders.spec("tau")
-    assert math.isclose(sp.values[0], _TAU_MIN)            # never below the validated range
+    assert math.isclose(sp.values[0], TAU_MIN)            # never below the validated range
     assert sp.values[-1] >= 10 * FIELD_DEFAULTS["tau"]
     assert sliders.format_value("tau", sp.values[0]) == "0.1 ms"     # not "0.0001" (issue 17)
     assert sliders.format_value("tau", FIELD_DEFAULTS["tau"]) == "15 ms"
