@@ -5,7 +5,8 @@
 #   2. python -m pytest        -> unit tests (tests/), every notebook under nbval
 #                                 (notebooks/), the book-build tests and the
 #                                 headless-chromium tests of the built pages
-# Extra arguments go to pytest, e.g. `bash scripts/test.sh -k browser -x`.
+# Extra arguments go to pytest, e.g. `bash scripts/test.sh -k browser -x`
+# (EHDOB_TEST_WORKERS=0 for a serial run, e.g. with a debugger).
 # Exits with pytest's status; "no tests collected" (pytest exit 5) is a failure.
 set -euo pipefail
 
@@ -26,9 +27,15 @@ if pathlib.Path(sys.prefix).resolve() != venv or sys.prefix == sys.base_prefix:
     sys.exit(f"test.sh: python runs in {sys.prefix}, not in the project's venv {venv}")
 PY
 
-echo "test.sh: python -m pytest $*"
+# two workers (pytest-xdist): the browser, build and notebook tests wait on other processes much of
+# the time; tests/conftest.py keeps a notebook's cells and each shared session fixture on one worker.
+# EHDOB_TEST_WORKERS=0 runs everything in this process.
+workers="${EHDOB_TEST_WORKERS:-2}"
+xdist=()
+if [[ "$workers" != 0 ]]; then xdist=(-n "$workers" --dist loadgroup); fi
+echo "test.sh: python -m pytest ${xdist[*]} $*"
 status=0
-"$VENV/bin/python" -m pytest "$@" || status=$?
+"$VENV/bin/python" -m pytest "${xdist[@]}" "$@" || status=$?
 if (( status == 5 )); then
   echo "test.sh: pytest collected no tests: failing" >&2
   exit 1

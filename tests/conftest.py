@@ -121,3 +121,35 @@ def faulty_tiny_book(tmp_path_factory):
 # ============================================================================
 # <<< tiny books
 # ============================================================================
+
+
+# ============================================================================
+# >>> parallel runs (pytest-xdist, `--dist loadgroup`; scripts/test.sh uses two workers)
+# ============================================================================
+#: Tests that share an expensive session fixture run on one worker (built once).
+_SHARED = {"book_visit": "book-visit", "clean_tiny_book": "tiny-books", "faulty_tiny_book": "tiny-books",
+           "jupyter_server": "jupyter-live", "lab": "jupyterlab"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Group what must stay together on one xdist worker.
+
+    * the cells of a notebook (nbval runs them in order in one kernel);
+    * the tests of one expensive session fixture (:data:`_SHARED`);
+    * the tiny-book self-test of the reader view (it asks for its book by name).
+    Without xdist the marks do nothing.
+    """
+    for item in items:
+        group = None
+        if item.fspath.ext == ".ipynb":
+            group = "nb-" + item.fspath.purebasename
+        else:
+            names = set(getattr(item, "fixturenames", ()))
+            group = next((g for f, g in _SHARED.items() if f in names), None)
+            if group is None and "catch_missing_figures" in item.name:
+                group = "tiny-books"
+        if group:
+            item.add_marker(pytest.mark.xdist_group(group))
+# ============================================================================
+# <<< parallel runs
+# ============================================================================
