@@ -444,7 +444,7 @@ def _error_signal() -> sp.Matrix:
 def switching_function() -> sp.Expr:
     """Integral switching function of Eq. (9) at time ``t``.
 
-    ``s(t) = c[x_e(t) − x_e(0)] − c(A_n − b_n k) ∫₀ᵗ x_e(θ) dθ`` with
+    ``s(t) = c[x_e(t) − x_e(0)] − c(A_n − b_n k) ∫₀ᵗ x_e(ϑ) dϑ`` with
     ``x_e(t)`` undefined functions ``e1(t), e2(t), e3(t)`` and symbolic
     ``c = [c1, c2, c3]``, ``k = [k1, k2, k3]``.  (Eq. (9) prints
     ``c = [c1 > 0, 1]``, two entries for a three-state system; Sec. 4 uses
@@ -456,9 +456,9 @@ def switching_function() -> sp.Expr:
         Contains unevaluated :class:`sympy.Integral` objects.
     """
     A_n, b_n = nominal_state_space()
-    theta = sp.Symbol("theta", real=True)
+    vartheta = sp.Symbol("vartheta", real=True)     # the book's ϑ (the paper writes τ, the Q-filter's constant)
     e = _error_signal()
-    integral = e.subs(t, theta).applyfunc(lambda ei: sp.Integral(ei, (theta, 0, t)))
+    integral = e.subs(t, vartheta).applyfunc(lambda ei: sp.Integral(ei, (vartheta, 0, t)))
     return (c * (e - e.subs(t, 0)) - c * (A_n - b_n * k) * integral)[0]
 
 
