@@ -25,7 +25,7 @@ import control as ct
 from .params import PAPER, PaperParams
 
 __all__ = [
-    "LOAD_MODELS", "plant_tf", "plant_ss", "actual_plant_tf", "nominal_plant_tf",
+    "LOAD_MODELS", "LOAD_SIGNS", "plant_tf", "plant_ss", "actual_plant_tf", "nominal_plant_tf",
     "companion_matrices", "load_torques", "equivalent_disturbance", "load_coefficients",
 ]
 
@@ -37,7 +37,13 @@ LOAD_MODELS = {
     "none": (),
     "friction": ("T_f",),
     "linear": ("T_J", "T_d", "T_p"),
+    "reversed": ("T_J", "T_f", "T_d", "T_p"),
 }
+
+#: Sign of the load in ``d = sign·T_L/K_t``: −1 (the torques oppose motion, the book's
+#: convention) for every model except ``"reversed"`` (the same torques aiding motion,
+#: d = +T_L/K_t: the other reading of Eq. (2), whose sign the paper does not state).
+LOAD_SIGNS = {"reversed": 1.0}
 
 
 def _check_positive(name, value):
@@ -86,6 +92,8 @@ def nominal_plant_tf(params: PaperParams = PAPER) -> ct.TransferFunction:
 def load_coefficients(params: PaperParams = PAPER, load: str = "paper") -> tuple[np.ndarray, float]:
     """Equivalent input disturbance as ``d = −(l·x) − m·sgn(ẏ)`` with x in degrees.
 
+    For ``load="reversed"`` (:data:`LOAD_SIGNS`) ``l`` and ``m`` are negated.
+
     Returns
     -------
     l : ndarray, shape (3,)
@@ -102,6 +110,8 @@ def load_coefficients(params: PaperParams = PAPER, load: str = "paper") -> tuple
         params.J if "T_J" in act else 0.0,
     ]) * DEG2RAD / params.K_t
     m = params.M_f0 / params.K_t if "T_f" in act else 0.0
+    if LOAD_SIGNS.get(load, -1.0) > 0:          # d = +T_L/K_t
+        l, m = -l, -m
     return l, m
 
 

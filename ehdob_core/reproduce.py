@@ -57,6 +57,8 @@ __all__ = [
     "lqr_within_limit", "lqr_scan_markdown",
     "deadbeat_phi", "chattering", "chattering_rows", "chattering_markdown",
     "figure2", "figure3", "figure4", "write_outputs", "HEADLINE_T_FINAL", "HEADLINE_DIGITAL", "headline_numbers",
+    "sliding_band", "sliding_fraction", "surface_return_time", "nominal_residual", "error_decomposition",
+    "LOAD_READINGS", "load_readings", "load_readings_markdown",
 ]
 
 #: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order (from the registry).
@@ -922,3 +924,150 @@ def write_outputs(out_dir, results: Mapping[str, SimResult], rows: list[dict], f
     written.append(md)
     say(f"wrote {out / 'table.csv'} and {md}")
     return written
+
+
+# ---------------------------------------------------------------------------
+# the transient of DOB+GSMC, the DOB without friction, the load's sign and units (chapter 04)
+# ---------------------------------------------------------------------------
+def sliding_band(result: SimResult) -> float:
+    """Half-width 2·c·b_n·q·h of the band around s = 0 that counts as sliding in a fixed-step run.
+
+    From Eqs. (9) and (13), ṡ = −c·b_n·(q·w + d̃): a relay held over one
+    integration step h moves s by about c·b_n·q·h, so a run that slides keeps
+    |s| within twice that; a sample with |s| above it is off the surface.
+    """
+    if result.s is None:
+        raise ValueError(f"{result.scheme} has no switching function s (Eq. (9)): use a GSMC scheme")
+    _, b_n = _gsmc.nominal_state_matrices(result.params)
+    return float(2.0 * np.asarray(result.params.c) @ b_n * result.params.q * result.h)
+
+
+def sliding_fraction(result: SimResult, t0=None, t1=None, band: float | None = None) -> float:
+    """Share of the samples of a GSMC run in [t0, t1] with |s| ≤ ``band`` (default :func:`sliding_band`).
+
+    1 means the run slides on the surface s = 0 of Eq. (9) throughout; the
+    paper's "no reaching phase" (Sec. 3.2) predicts 1 from t = 0.
+    """
+    band = sliding_band(result) if band is None else float(band)
+    m = result.window_mask(t0, t1)
+    return float(np.mean(np.abs(result.s[m]) <= band))
+
+
+def surface_return_time(result: SimResult, hold: float = 0.01, band: float | None = None) -> float:
+    """When a GSMC run that has left the surface comes back and stays for ``hold`` seconds, s.
+
+    The first time after the first sample with |s| > ``band`` (default
+    :func:`sliding_band`) from which |s| ≤ band for ``hold`` s; 0 if the run
+    never leaves the band, ``inf`` if it never comes back.
+    """
+    band = sliding_band(result) if band is None else float(band)
+    inside = np.abs(result.s) <= band
+    out = np.nonzero(~inside)[0]
+    if out.size == 0:
+        return 0.0
+    t = result.t
+    n = max(1, int(round(hold / float(t[1] - t[0]))))
+    run = 0
+    for i in range(out[0], t.size):
+        run = run + 1 if inside[i] else 0
+        if run >= n:
+            return float(t[i - n + 1])
+    return float("inf")
+
+
+def nominal_residual(result: SimResult) -> np.ndarray:
+    """d̃ of Eq. (8) along a run, V: what the nominal model needs besides u to give the run's motion.
+
+    Eq. (8) writes the loop seen by the outer controller as
+    ẋ = A_n x + b_n (u + d̃).  The actual plant is ẋ = A x + b (v + d)
+    (Eq. (1), the load as input disturbance), so
+    d̃ = [(A − A_n)₃ x + b₃ (v + d)] / b_n3 − u: the load left over by the DOB
+    and the model error together (E19).
+    """
+    from .plant import companion_matrices
+
+    p = result.params
+    A, b = companion_matrices(*p.plant)
+    A_n, b_n = _gsmc.nominal_state_matrices(p)
+    X = np.vstack([result.y, result.ydot, result.yddot])
+    return ((A[2] - A_n[2]) @ X + b[2] * (result.v + result.d)) / b_n[2] - result.u
+
+
+def error_decomposition(result: SimResult) -> dict:
+    """Split the tracking error of a GSMC run into Eq. (18) and the response to its input.
+
+    With u = k x_e + f ẋ_d + q w (Eq. (10)) and Eq. (8), the error obeys
+    ẋ_e = (A_n − b_n k) x_e − b_n (q w + d̃) exactly, sliding or not.  So
+    e = e_free + e_forced: ``e_free`` is Eq. (18) from the run's x_e(0)
+    (:func:`sliding_prediction`), ``e_forced`` the response from rest to the
+    input q·w + d̃ (:func:`nominal_residual`), held over each stored sample
+    (zero-order hold, :func:`scipy.linalg.expm`).  Also ``forcing``, ``d_tilde``
+    and ``t``; the stored samples must be equally spaced.
+    """
+    if result.s is None:
+        raise ValueError(f"{result.scheme} has no switching function: error_decomposition needs a GSMC run")
+    t = result.t
+    dt = float(t[1] - t[0])
+    if not np.allclose(np.diff(t), dt, rtol=1e-6, atol=0):
+        raise ValueError("error_decomposition needs equally spaced samples (no output_step changes)")
+    p = result.params
+    A_cl = _gsmc.closed_loop_matrix(p)
+    _, b_n = _gsmc.nominal_state_matrices(p)
+    d_tilde = nominal_residual(result)
+    forcing = p.q * result.w + d_tilde
+    # exact ZOH step of ẋ = A_cl x − b_n f: [[A_cl, −b_n], [0, 0]] exponentiated once
+    M = np.zeros((4, 4))
+    M[:3, :3], M[:3, 3] = A_cl, -b_n
+    E = scipy.linalg.expm(M * dt)
+    Phi, gam = E[:3, :3], E[:3, 3]
+    x = np.zeros(3)
+    e_forced = np.empty(t.size)
+    for i in range(t.size):
+        e_forced[i] = x[0]
+        x = Phi @ x + gam * forcing[i]
+    return dict(t=t, e_free=sliding_prediction(t, p), e_forced=e_forced, forcing=forcing, d_tilde=d_tilde)
+
+
+#: Readings of the loads of Eq. (2) that the paper does not rule out: name → (load model, coefficient
+#: factor for J, K_d, K_p).  The book's: torques opposing motion, J, K_d, K_p per radian (Sec. 4 units).
+LOAD_READINGS = {
+    "book (opposing, per rad)": ("paper", 1.0),
+    "sign reversed": ("reversed", 1.0),
+    "per degree": ("paper", 180.0 / np.pi),
+    "per degree, sign reversed": ("reversed", 180.0 / np.pi),
+}
+
+
+def load_readings(t_final: float = 10.0, windows=PAPER_WINDOWS, readings=None) -> list[dict]:
+    """Rerun the paper's comparison under other readings of the loads (sign, units), per window.
+
+    ``readings``: names of :data:`LOAD_READINGS` (default all).  "sign
+    reversed" is ``load="reversed"`` (d = +T_L/K_t); "per degree" multiplies
+    J, K_d and K_p by 180/π (the coefficients read per degree, M_f0
+    unchanged).  Returns one row per reading and window: ``reading``,
+    ``window``, ``rms`` (scheme → RMS e, deg) and ``ranking`` (does
+    PID > PID+DOB > DOB+GSMC hold by RMS).
+    """
+    names = list(LOAD_READINGS) if readings is None else list(readings)
+    rows = []
+    for name in names:
+        if name not in LOAD_READINGS:
+            raise ValueError(f"unknown load reading {name!r}; valid: {', '.join(LOAD_READINGS)}")
+        load, factor = LOAD_READINGS[name]
+        p = PAPER.replace(J=PAPER.J * factor, K_d=PAPER.K_d * factor, K_p=PAPER.K_p * factor)
+        runs = {s: cached_run(s, t_final, params=p, load=load) for s in PAPER_SCHEMES}
+        for w in verdict(runs, windows)["windows"]:
+            rows.append(dict(reading=name, window=w["window"], rms=w["rms"], ranking=w["rms_holds"],
+                             pid_dob_helps=w["pairs"]["pid>pid+dob"]))
+    return rows
+
+
+def load_readings_markdown(rows: list[dict]) -> str:
+    """Markdown table of :func:`load_readings`: RMS e per scheme and whether the ranking holds."""
+    cols = ([("reading", "Load reading"), ("window", "Window [s]")]
+            + [(f"rms_{s}", f"RMS e {LABELS[s]} [deg]") for s in PAPER_SCHEMES]
+            + [("ranking", "ranking (RMS)")])
+    out = [dict(reading=r["reading"], window=_window_label(*r["window"]),
+                ranking="holds" if r["ranking"] else "fails", **{f"rms_{s}": r["rms"][s] for s in PAPER_SCHEMES})
+           for r in rows]
+    return _md_table(cols, out, left=("reading", "window"))

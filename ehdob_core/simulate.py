@@ -105,7 +105,7 @@ def simulate(scheme: str, t_final: float = DEFAULTS.t_final, *, Ts: float | None
         the equivalent control of ideal sliding (continuous time only).
     phi : float, optional
         Boundary-layer width (``switch="sat"``), in the unit of s.
-    load : {"paper", "none", "friction", "linear"}
+    load : {"paper", "none", "friction", "linear", "reversed"}
         Which torques of Eq. (2) act (see :data:`ehdob_core.plant.LOAD_MODELS`).
     reference : optional
         None (the paper's sine with ``amplitude``/``frequency``), a
