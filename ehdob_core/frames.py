@@ -1,16 +1,17 @@
-"""Precomputed frames: interactive figures that work in the static book (no kernel).
+"""Precomputed frames: the tuning figure of chapter 05 that works in the static book (no kernel).
 
 A reader of the rendered HTML has no Python kernel, so live sliders cannot
 re-simulate.  Instead, at build time, :func:`compute_frames` simulates the
 paper's scheme (DOB+GSMC, with PID+DOB for comparison) on every point of a
-grid — τ × q × a few k presets by default — renders each point to a small PNG
-(two panels: tracking error and controller output v), and
-:meth:`FrameSet.html` emits ONE self-contained HTML snippet: a container
-``<div data-ehdob-frames="N">`` holding one ``<input type="range">`` per grid
-axis, the displayed ``<img>``, a ``<span class="ehdob-frame-label">`` with the
-current settings, a ``<pre class="ehdob-frame-metrics">`` with the frame's
-metrics, the frames as base64 PNG data URIs in a JSON ``<script>`` block, and
-a few lines of inline JavaScript that swap them.  No external resource, no CDN.
+grid — τ × q × a few k presets, the grid of :func:`ehdob_core.sliders.frame_values`
+(the live dashboard's sliders have the same positions and readouts) — and
+renders each point to a small PNG (two panels: tracking error and controller
+output v, with the actuator range ±v_max).  :meth:`FrameSet.kernel_free_slider`
+packs them into a :class:`ehdob_core.kernel_free.KernelFreeSlider` (one
+self-contained HTML block: a slider per grid axis, the frame's image with its
+own alt text, the frame's metrics, an amber box when a setting commands more
+than the actuator can give); in a live Jupyter session the block shows a
+one-line note instead, so no frames end up in a saved notebook.
 
 :meth:`FrameSet.data` returns the settings and metrics of every frame (no
 images), so tests can compare the precomputed frames with a direct
@@ -19,12 +20,9 @@ arguments).
 """
 from __future__ import annotations
 
-import base64
-import hashlib
 import html
 import io
 import itertools
-import json
 import math
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -32,40 +30,49 @@ from dataclasses import dataclass, field
 import PIL.Image
 from matplotlib.figure import Figure
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.transforms import blended_transform_factory
 
-from . import schemes
+from . import kernel_free, schemes, sliders
 from .blas import single_blas_thread
 from .errors import check_keywords
 from .params import PAPER, PaperParams
-from .plotting import SCHEME_COLORS, SCHEME_LABELS, decimate_minmax, nice_limits
-from .tuning import DASHBOARD_H, K_PRESETS, relevant_params, resolve_k, run_metrics, try_simulate
+from .plotting import ACTUATOR_COLOR, SCHEME_COLORS, SCHEME_LABELS, decimate_minmax, nice_limits
+from .tuning import DASHBOARD_H, relevant_params, resolve_k, run_metrics, try_simulate
 
-__all__ = ["DEFAULT_GRID", "AXIS_INFO", "FrameSet", "compute_frames", "frame_simulate_kwargs",
+__all__ = ["DEFAULT_GRID", "AXIS_INFO", "FrameSet", "TuningFrames", "compute_frames", "frame_simulate_kwargs",
            "PAGE_BUDGET_BYTES"]
 
-#: The default grid: 5 τ × 5 q × 3 k presets = 75 frames.  τ brackets the
-#: paper's 0.015 s by factors 5 each way; q runs from no switching to 4× the
-#: paper's 0.5 V; k is the paper's gain and two pole placements.
+#: The default grid: 5 τ × 5 q × 3 k presets = 75 frames, picked from the frame grids of
+#: :mod:`ehdob_core.sliders` (so every frame is a position of the live sliders and the
+#: paper's τ and q are on the grid); k is the paper's gain and two pole placements.
 DEFAULT_GRID: "OrderedDict[str, tuple]" = OrderedDict([
-    ("tau", (0.003, 0.006, 0.015, 0.03, 0.06)),
-    ("q", (0.0, 0.25, 0.5, 1.0, 2.0)),
-    ("k_preset", ("paper", "poles-10", "poles-30")),
+    ("tau", sliders.frame_values("tau", 5)),
+    ("q", sliders.frame_values("q", 5)),
+    ("k_preset", sliders.frame_values("k_preset")),
 ])
 
-_K_SHORT = {"paper": "paper's k", "lqr": "LQR, Q = diag(0.1, 0, 0)", "unstable": "k₁ < 0 (unsafe)"}
 
-#: Axis name → (slider caption, value formatter).
+class _AxisInfo(dict):
+    """name → (slider caption, value formatter), from :mod:`ehdob_core.sliders`."""
+
+    def __missing__(self, name):
+        sp = sliders.spec(name)
+        return (sp.description, lambda v, sp=sp: sp.format(v, unit=False))
+
+    def get(self, name, default=None):
+        try:
+            return self[name]
+        except ValueError:
+            return default
+
+
+#: Axis name → (slider caption, value formatter): the live sliders' (:func:`ehdob_core.sliders.spec`).
 #:
 #: :meta hide-value:
-AXIS_INFO = {
-    "tau": ("τ (s)", lambda v: f"{v:g}"),
-    "q": ("q (V)", lambda v: f"{v:g}"),
-    "k_preset": ("k", lambda v: _K_SHORT.get(v, K_PRESETS[v][0])),
-}
+AXIS_INFO = _AxisInfo()
 
 #: What the book allows one page to weigh.
 PAGE_BUDGET_BYTES = 5_000_000
-
 
 def frame_simulate_kwargs(settings: dict, *, params: PaperParams = PAPER, h: float = DASHBOARD_H,
                           t_final: float = 2.0, switch: str = "sgn", phi: float | None = None) -> dict:
@@ -114,112 +121,88 @@ class FrameSet:
 
     def data(self) -> list[dict]:
         """Settings and metrics of every frame, JSON-serialisable (no images)."""
-        keys = ("index", "settings", "ok", "problems", "warnings", "metrics", "compare_metrics", "label", "text")
+        keys = ("index", "settings", "ok", "problems", "warnings", "metrics", "compare_metrics", "label", "text",
+                "alt")
         return [{k: f[k] for k in keys} for f in self.frames]
 
-    # ---------------------------------------------------------------- HTML
-    def html(self, initial: dict | None = None, title: str | None = None) -> str:
-        """One self-contained HTML snippet (inline PNGs and JavaScript; no external resources).
+    # ---------------------------------------------------------------- display
+    def kf_axes(self) -> list:
+        """The grid axes as :class:`ehdob_core.kernel_free.Axis` (the live sliders' caption, unit, readout)."""
+        return [_axis(name, values) for name, values in self.axes.items()]
 
-        ``initial``: grid values of the frame shown first (default: the grid
-        point nearest the paper's τ, q and k).
+    def default_initial(self) -> dict:
+        """The grid point nearest the paper's τ and q (and the first k), shown first."""
+        initial = {}
+        for name, values in self.axes.items():
+            target = {"tau": PAPER.tau, "q": PAPER.q}.get(name)
+            if target is None:
+                initial[name] = values[0]
+            else:
+                initial[name] = min(values, key=lambda v: abs(math.log((v + 1e-9) / (target + 1e-9))))
+        return initial
+
+    def kernel_free_slider(self, initial: dict | None = None, title: str | None = None,
+                           budget_bytes: int = PAGE_BUDGET_BYTES) -> "TuningFrames":
+        """The frames as one kernel-free block (:class:`TuningFrames`, a :class:`~ehdob_core.kernel_free.KernelFreeSlider`).
+
+        ``initial``: grid values of the frame shown first (default
+        :meth:`default_initial`).  Each frame carries its own alt text and, under
+        the image, its metrics and (amber) the actuator warnings.
         """
         if any(f.get("png") is None for f in self.frames):
             raise ValueError("these frames were computed with render=False; no images to embed")
-        if initial is None:
-            initial = {}
-            for name, values in self.axes.items():
-                target = {"tau": PAPER.tau, "q": PAPER.q}.get(name)
-                if target is None:
-                    initial[name] = values[0]
-                else:
-                    initial[name] = min(values, key=lambda v: abs(math.log((v + 1e-9) / (target + 1e-9))))
-        i0 = self.index_of(**initial)
-        payload = dict(
-            shape=list(self.shape),
-            labels=[[AXIS_INFO.get(n, (n, str))[1](v) for v in vals] for n, vals in self.axes.items()],
-            frames=[dict(src="data:image/png;base64," + base64.b64encode(f["png"]).decode("ascii"),
-                         label=f["label"], metrics=f["text"]) for f in self.frames],
-        )
-        blob = json.dumps(payload, ensure_ascii=False, separators=(",", ":")).replace("</", "<\\/")
-        uid = "ehdob-frames-" + hashlib.sha1(blob.encode("utf8")).hexdigest()[:10]
-        f0 = self.frames[i0]
-        sliders = []
-        for a, (name, values) in enumerate(self.axes.items()):
-            cap = AXIS_INFO.get(name, (name, str))[0]
-            cur = f0["index"][a]
-            lab = payload["labels"][a][cur]
-            sliders.append(
-                '<label style="display:flex;align-items:center;gap:.5em;margin:.15em 0">'
-                f'<span style="min-width:3.5em">{html.escape(cap)}</span>'
-                f'<input type="range" class="ehdob-frame-slider" data-axis="{a}" min="0" max="{len(values) - 1}" '
-                f'step="1" value="{cur}" aria-label="{html.escape(cap)}" style="width:14em">'
-                f'<output class="ehdob-frame-value">{html.escape(lab)}</output></label>')
+        initial = self.default_initial() if initial is None else dict(initial)
+        self.index_of(**initial)                        # every axis given, every value on the grid
+        kf_frames = [kernel_free.Frame(f["png"], alt=f["alt"], html=f["html"]) for f in self.frames]
         cap_title = title or (f"{SCHEME_LABELS[self.scheme]} on the paper's scenario: move the sliders "
                               "(precomputed frames, no kernel needed)")
-        src0 = payload["frames"][i0]["src"]
-        js = _JS.replace("__ID__", uid)
-        return (
-            f'<div class="ehdob-frames" id="{uid}" data-ehdob-frames="{len(self.frames)}" '
-            'style="border:1px solid #ccc;border-radius:6px;padding:.6em .8em;margin:.5em 0;max-width:640px">'
-            f'<div style="font-weight:600;margin-bottom:.3em">{html.escape(cap_title)}</div>'
-            f'<div class="ehdob-frame-controls">{"".join(sliders)}</div>'
-            f'<img class="ehdob-frame-img" src="{src0}" alt="{html.escape(f0["label"])}" '
-            'style="width:100%;height:auto;display:block;margin:.4em 0">'
-            f'<div><span class="ehdob-frame-label" style="font-weight:600">{html.escape(f0["label"])}</span></div>'
-            f'<pre class="ehdob-frame-metrics" style="font-size:85%;margin:.3em 0 0 0;white-space:pre-wrap">'
-            f'{html.escape(f0["text"])}</pre>'
-            f'<script type="application/json" class="ehdob-frames-data">{blob}</script>'
-            f'<script>{js}</script>'
-            '</div>'
-        )
+        return TuningFrames(self.kf_axes(), kf_frames, title=cap_title, initial=initial,
+                            note="Precomputed frames: no kernel needed. In Jupyter, the live dashboard of this "
+                                 "chapter responds to any setting.", budget_bytes=budget_bytes)
+
+    def html(self, initial: dict | None = None, title: str | None = None) -> str:
+        """The HTML of :meth:`kernel_free_slider` (one self-contained block; no external resources)."""
+        return self.kernel_free_slider(initial=initial, title=title).html
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        return self.kernel_free_slider()._repr_mimebundle_(include, exclude)
 
 
-_JS = r"""
-(function () {
-  var root = document.getElementById("__ID__");
-  if (!root || root.getAttribute("data-ehdob-ready")) { return; }
-  root.setAttribute("data-ehdob-ready", "1");
-  var data = JSON.parse(root.querySelector("script.ehdob-frames-data").textContent);
-  var sliders = root.querySelectorAll("input.ehdob-frame-slider");
-  var values = root.querySelectorAll("output.ehdob-frame-value");
-  var img = root.querySelector("img.ehdob-frame-img");
-  var label = root.querySelector(".ehdob-frame-label");
-  var metrics = root.querySelector(".ehdob-frame-metrics");
-  function show() {
-    var idx = 0;
-    for (var a = 0; a < sliders.length; a++) {
-      var i = parseInt(sliders[a].value, 10);
-      idx = idx * data.shape[a] + i;
-      values[a].textContent = data.labels[a][i];
-    }
-    var f = data.frames[idx];
-    if (img.getAttribute("src") !== f.src) { img.setAttribute("src", f.src); }
-    img.setAttribute("alt", f.label);
-    label.textContent = f.label;
-    metrics.textContent = f.metrics;
-    root.setAttribute("data-ehdob-frame-index", String(idx));
-  }
-  for (var a = 0; a < sliders.length; a++) {
-    sliders[a].addEventListener("input", show);
-    sliders[a].addEventListener("change", show);
-  }
-  show();
-})();
-"""
+class TuningFrames(kernel_free.KernelFreeSlider):
+    """The kernel-free block of the tuning frames; in a live Jupyter session a note that points at the dashboard."""
+
+    live_note = ("The precomputed (kernel-free) version of this figure is shown in the rendered book; here the "
+                 "live dashboard further down does the same with any setting.")
+
+    def _repr_html_(self) -> str:
+        if kernel_free.in_live_jupyter():
+            return (f'<p class="ehdob-kf-live-note" style="font-size:90%;color:#4a4a4a">'
+                    f'{html.escape(self.live_note)}</p>')
+        return self.html
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        if kernel_free.in_live_jupyter():
+            return {"text/html": self._repr_html_(), "text/plain": self.live_note}
+        return super()._repr_mimebundle_(include, exclude)
+
+
+def _axis(name: str, values) -> kernel_free.Axis:
+    try:
+        return sliders.frame_axis(name, values)
+    except ValueError:                     # a PaperParams field without a slider spec
+        return kernel_free.Axis(name=name, label=name, values=tuple(values))
 
 
 # ---------------------------------------------------------------------------
 # computing and rendering
 # ---------------------------------------------------------------------------
 def _label(settings: dict) -> str:
+    """The settings as the kernel-free status line says them ("τ = 15 ms, switching gain q = 0.5 V, k = …")."""
     parts = []
     for name, value in settings.items():
-        cap, fmt = AXIS_INFO.get(name, (name, str))
-        cap = cap.split(" (")[0]
-        unit = {"tau": " s", "q": " V"}.get(name, "")
-        parts.append(f"{cap} = {fmt(value)}{unit}" if name != "k_preset" else f"k: {fmt(value)}")
-    return " · ".join(parts)
+        ax = _axis(name, (value,))
+        parts.append(f"{ax.label} = {ax.valuetext(0)}")
+    return ", ".join(parts)
 
 
 def _text(scheme, compare, m, cm, problems, h) -> str:
@@ -237,6 +220,36 @@ def _text(scheme, compare, m, cm, problems, h) -> str:
         lines.append(f"{SCHEME_LABELS[compare]} ({same}): RMS e = {cm['rms_e']:.3f} deg, "
                      f"max |e| = {cm['max_e']:.3f} deg")
     return "\n".join(lines)
+
+
+_WARN_STYLE = (f"border-left:5px solid #d97706;background:#fff7e6;color:#5c3b00;padding:2px 8px;"
+               "margin:.3em 0 0 0;font-family:inherit")
+_PROBLEM_STYLE = "border-left:5px solid #b00020;background:#fdecee;color:#5c0010;padding:2px 8px;margin:.3em 0 0 0"
+
+
+def _body_html(text: str, warnings: list, ok: bool) -> str:
+    """The text under a frame as trusted HTML: the metrics, then one amber line per actuator warning.
+
+    Its ``textContent`` is the frame's ``text`` (``metrics`` + ``"\\n⚠ " + warning`` per warning).
+    """
+    style = "" if ok else f' style="{_PROBLEM_STYLE}"'
+    body = f'<span class="ehdob-frame-text"{style}>{html.escape(text)}</span>'
+    for w in warnings:
+        body += f'\n<span class="ehdob-frame-warning" style="display:block;{_WARN_STYLE}">{html.escape("⚠ " + w)}</span>'
+    return body
+
+
+def _alt(scheme, compare, settings, m, cm, problems, v_max) -> str:
+    where = _label(settings)
+    if m is None:
+        return (f"Two time plots over the window for {SCHEME_LABELS[scheme]} at {where}: not simulated, "
+                f"a message says why ({'; '.join(problems)[:160]}).")
+    beyond = (f", beyond the actuator range ±{v_max:g} V" if m["max_v"] > v_max else
+              f", within the actuator range ±{v_max:g} V")
+    cmp_txt = "" if cm is None else f", with {SCHEME_LABELS[compare]} dashed (RMS {cm['rms_e']:.3g} deg)"
+    return (f"Two time plots for {SCHEME_LABELS[scheme]} at {where}. Left: the tracking error, RMS "
+            f"{m['rms_e']:.3g} deg, largest {m['max_e']:.3g} deg{cmp_txt}. Right: the controller output v, "
+            f"up to {m['max_v']:.3g} V{beyond}.")
 
 
 def _safe_run(scheme, kw):
@@ -313,16 +326,19 @@ def _compute_frames(grid, *, scheme, compare, params, h, t_final, switch, phi, r
             arrays["v"] = decimate_minmax(res.t, res.v, max_points)
         if cres is not None:
             arrays["e_cmp"] = decimate_minmax(cres.t, cres.e, max_points)
-        text = _text(scheme, compare, m, cm, problems, h) + "".join(f"\n⚠ {w}" for w in warnings)
+        main = _text(scheme, compare, m, cm, problems, h)
+        text = main + "".join(f"\n⚠ {w}" for w in warnings)
         fs.frames.append(dict(index=tuple(index), settings=settings, ok=res is not None, problems=problems,
                               warnings=warnings, metrics=m, compare_metrics=cm, label=_label(settings),
-                              text=text, arrays=arrays, png=None))
+                              text=text, html=_body_html(main, warnings, res is not None),
+                              alt=_alt(scheme, compare, settings, m, cm, problems, kw["params"].v_max),
+                              arrays=arrays, png=None))
     if render:
-        _render_all(fs, dpi=dpi, figsize=figsize, colors=colors)
+        _render_all(fs, dpi=dpi, figsize=figsize, colors=colors, v_max=params.v_max)
     return fs
 
 
-def _render_all(fs: FrameSet, *, dpi, figsize, colors):
+def _render_all(fs: FrameSet, *, dpi, figsize, colors, v_max):
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
     ax_e, ax_v = fig.subplots(1, 2)
@@ -336,6 +352,12 @@ def _render_all(fs: FrameSet, *, dpi, figsize, colors):
     ax_v.set_title(f"controller output v ({SCHEME_LABELS[fs.scheme]})", fontsize=9, y=1.0)
     ax_e.set_ylabel("e (deg)", fontsize=8.5)
     ax_v.set_ylabel("v (V)", fontsize=8.5)
+    # the actuator range ±v_max (the book's assumption, PaperParams.v_max): amber, in view whenever v leaves it
+    for sign in (1, -1):
+        ax_v.axhline(sign * v_max, color=ACTUATOR_COLOR, lw=1.0, ls="--")
+    on_line = blended_transform_factory(ax_v.transAxes, ax_v.transData)     # x in axes, y in volts
+    ax_v.text(0.99, v_max, f"actuator range ±{v_max:g} V", transform=on_line, ha="right", va="bottom",
+              fontsize=7.5, color=ACTUATOR_COLOR, clip_on=True)
     for ax in (ax_e, ax_v):
         ax.set_xlabel("t (s)", fontsize=8.5)
         ax.tick_params(labelsize=7.5)

@@ -15,7 +15,8 @@ from matplotlib.ticker import MaxNLocator
 
 from . import schemes
 
-__all__ = ["SCHEME_LABELS", "SCHEME_COLORS", "label", "color", "style", "decimate_minmax", "nice_limits"]
+__all__ = ["SCHEME_LABELS", "SCHEME_COLORS", "ACTUATOR_COLOR", "label", "color", "style", "decimate_minmax",
+           "nice_limits"]
 
 #: Printed name of every scheme (from the registry).
 SCHEME_LABELS: dict[str, str] = {name: s.label for name, s in schemes.REGISTRY.items()}
@@ -23,6 +24,9 @@ SCHEME_LABELS: dict[str, str] = {name: s.label for name, s in schemes.REGISTRY.i
 SCHEME_COLORS: dict[str, str] = {name: s.color for name, s in schemes.REGISTRY.items()}
 label = schemes.label
 style = schemes.style
+#: Amber of the actuator range ±v_max and of its warnings in the dashboard and the frames
+#: (5:1 against white, so it reads as text too).
+ACTUATOR_COLOR = "#b45309"
 
 
 def color(name: str) -> str:

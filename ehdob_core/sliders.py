@@ -274,7 +274,7 @@ def _build() -> dict[str, SliderSpec]:
         meaning="LQR weight of the squared control", source="default: R = 1, with which the fit of chapter 03 "
         "reproduces the paper's k"))
     add(SliderSpec(
-        name="phi", symbol="boundary layer φ", unit="deg/s²", kind="series", default=10.0,
+        name="phi", symbol="boundary layer φ", unit="deg", kind="series", default=10.0,
         values=series(1e-2, 1e3), frames=(0.1, 1.0, 10.0, 100.0),
         meaning="width of the boundary layer sat(s/φ) replacing sgn(s) (book's option; the paper uses sgn)",
         source="not in the paper: default 10 (the unit of s), range 0.01-1000, 1-2-5 per decade"))
@@ -298,7 +298,7 @@ def _build() -> dict[str, SliderSpec]:
         readout_format=".3", frames=(2.0,),
         meaning="simulated time", source="default: the 2-s window of the paper's Fig. 3"))
     add(SliderSpec(
-        name="pole_omega", symbol="pole pair ω_c", unit="rad/s", kind="series", default=30.0,
+        name="pole_omega", symbol="pole pair ω_p", unit="rad/s", kind="series", default=30.0,
         values=series(1.0, 1000.0, (1, 1.5, 2, 3, 5, 7)), frames=(10.0, 30.0, 100.0),
         meaning="natural frequency of the complex pole pair placed for A_n − b_n k",
         source="not in the paper: default 30 rad/s (30× faster than the paper's slow pair)"))

@@ -47,7 +47,7 @@ K_PRESETS: dict[str, tuple[str, str, object]] = OrderedDict([
     ("poles-10", ("poles −10, −20, −30 rad/s", "place", (-10.0, -20.0, -30.0))),
     ("poles-30", ("poles −30, −40, −50 rad/s", "place", (-30.0, -40.0, -50.0))),
     ("poles-50", ("poles −50, −60, −70 rad/s", "place", (-50.0, -60.0, -70.0))),
-    ("poles", ("poles from the sliders (ω_c, ζ, p₃)", "poles", None)),
+    ("poles", ("poles from the sliders (ω_p, ζ, p₃)", "poles", None)),
     ("lqr-custom", ("LQR weights from the sliders", "lqr-custom", None)),
     ("manual", ("manual k₁, k₂, k₃", "manual", None)),
     ("unstable", ("unsafe example: k₁ < 0 (not Hurwitz)", "fixed", UNSTABLE_K)),
@@ -119,7 +119,7 @@ def run_metrics(res) -> dict:
 def poles_from_settings(omega: float, zeta: float, p3: float) -> tuple[complex, complex, complex]:
     """−ω(ζ ± j√(1−ζ²)) and −p₃: a complex pair and a real pole (always distinct, so placeable)."""
     if not (np.isfinite(omega) and omega > 0 and np.isfinite(p3) and p3 > 0):
-        raise ValueError(f"pole magnitudes must be finite and > 0 rad/s, got ω_c = {omega!r}, p₃ = {p3!r}")
+        raise ValueError(f"pole magnitudes must be finite and > 0 rad/s, got ω_p = {omega!r}, p₃ = {p3!r}")
     if not (0 < zeta < 1):
         raise ValueError(f"the pole pair's damping ratio must satisfy 0 < ζ < 1, got {zeta!r}")
     wd = omega * math.sqrt(1 - zeta**2)

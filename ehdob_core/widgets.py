@@ -70,11 +70,12 @@ from matplotlib.figure import Figure
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
+from matplotlib.transforms import blended_transform_factory
 
-from . import schemes
+from . import kernel_free, schemes, sliders
 from .options import check_keywords
 from .params import PAPER, PaperParams
-from .plotting import SCHEME_COLORS, SCHEME_LABELS, decimate_minmax, nice_limits
+from .plotting import ACTUATOR_COLOR, SCHEME_COLORS, SCHEME_LABELS, decimate_minmax, nice_limits
 from .simulate import DEFAULT_H, SCHEMES, simulate, single_blas_thread
 from .tuning import (DASHBOARD_H, DEFAULT_SETTINGS, K_PRESETS, UNSTABLE_K, format_pole, invalid_setting,
                      poles_from_settings, relevant_params, resolve_k, run_metrics, safety_problems,
@@ -108,10 +109,10 @@ class DashboardView:
 
     _TITLES = dict(e="tracking error e = y_d − y", v="controller output v",
                    d="disturbance d (solid) and estimate d̂ (dashed)", s="switching function s, Eq. (9)")
-    _YLABELS = dict(e="e (deg)", v="v (V)", d="d, d̂ (V)", s="s (deg/s²)")
+    _YLABELS = dict(e="e (deg)", v="v (V)", d="d, d̂ (V)", s="s (deg)")
     _HINTS = dict(d="no DOB scheme shown", s="no GSMC scheme shown", e="nothing to show", v="nothing to show")
 
-    def __init__(self, figsize=(9.6, 6.4), dpi: int = 72, png_compress_level: int = 1):
+    def __init__(self, figsize=(9.6, 6.4), dpi: int = 72, png_compress_level: int = 1, v_max: float = PAPER.v_max):
         fig = Figure(figsize=figsize, dpi=dpi)
         FigureCanvasAgg(fig)
         axs = fig.subplots(2, 2, sharex=True)
@@ -131,13 +132,21 @@ class DashboardView:
         for key in ("d", "s"):
             self.axes[key].set_xlabel("t (s)")
             self.axes[key].xaxis.set_label_coords(0.5, -0.11)
+        # the actuator range ±v_max (PaperParams.v_max, the book's assumption), in view whenever v leaves it
+        ax_v = self.axes["v"]
+        for sign in (1, -1):
+            ax_v.axhline(sign * v_max, color=ACTUATOR_COLOR, lw=1.0, ls="--")
+        ax_v.text(0.99, v_max, f"actuator range ±{v_max:g} V", ha="right", va="bottom", fontsize=8,
+                  color=ACTUATOR_COLOR, clip_on=True, transform=blended_transform_factory(ax_v.transAxes,
+                                                                                         ax_v.transData))
         self.lines = {sch: self._scheme_lines(sch) for sch in SCHEMES}
         self._empty_text = {key: ax.text(0.5, 0.5, "", transform=ax.transAxes, ha="center", va="center",
                                          color="0.4", fontsize=9) for key, ax in self.axes.items()}
         self._legend_handles = {sch: Line2D([], [], color=SCHEME_COLORS[sch], lw=2) for sch in SCHEMES}
         self._legend = None
         self._warn_text = fig.text(0.01, 0.005, "", ha="left", va="bottom", fontsize=8, color="#b00000")
-        self._dyn_texts = [self._warn_text, *self._empty_text.values()]
+        self._actuator_text = fig.text(0.99, 0.005, "", ha="right", va="bottom", fontsize=8, color=ACTUATOR_COLOR)
+        self._dyn_texts = [self._warn_text, self._actuator_text, *self._empty_text.values()]
         self._bg = self._bg_key = None
         self.full_redraws = 0
 
@@ -183,8 +192,11 @@ class DashboardView:
             limits.append((lo, hi))
         return limits
 
-    def draw(self, T: float, entries: dict, problems: dict) -> bytes:
+    def draw(self, T: float, entries: dict, problems: dict, actuator: dict | None = None) -> bytes:
         """Update the lines in place and render the PNG (``entries``: scheme → try_simulate entry).
+
+        ``actuator``: scheme → peak |v| of the shown schemes whose command goes
+        beyond ±v_max; listed in amber under the figure.
 
         The static part of the figure (axes, ticks, labels, titles, legend) is
         rendered once and cached; while the rounded axis limits and the set of
@@ -200,6 +212,9 @@ class DashboardView:
             txt.set_text("" if need[key] else self._HINTS[key])
         warn = [f"{SCHEME_LABELS.get(s, s)} not shown: {msgs[0][:110]}" for s, msgs in problems.items()]
         self._warn_text.set_text("\n".join(warn[:3]))
+        self._actuator_text.set_text("\n".join(
+            f"⚠ {SCHEME_LABELS.get(s, s)}: |v| up to {v:.3g} V, beyond the actuator range"
+            for s, v in list((actuator or {}).items())[:3]))
         self._render((tuple(limits), T, tuple(shown)), shown)
         return self._png()
 
@@ -227,6 +242,13 @@ class DashboardView:
         for a in dynamic:
             if not isinstance(a, Text) or a.get_text():
                 self.fig.draw_artist(a)
+
+    def book_png(self, dpi: float = 110) -> bytes:
+        """The current figure fully drawn at ``dpi`` (for a static page: sharper than the live 72 dpi)."""
+        buf = io.BytesIO()
+        self.fig.savefig(buf, format="png", dpi=dpi)
+        self._bg = self._bg_key = None           # savefig redrew the canvas: the next update draws in full
+        return buf.getvalue()
 
     def _png(self) -> bytes:
         w, h = self.fig.canvas.get_width_height()
@@ -258,13 +280,13 @@ def _status_box(out: dict) -> str:
                 '<b>&#9888; Unsafe or invalid settings: these schemes are not plotted.</b>'
                 f'<ul style="margin:4px 0 0 0">{items}</ul></div>')
     if out.get("k") is None:
-        return '<div class="ehdob-dash-ok" style="color:#555">no scheme selected</div>'
+        return '<div class="ehdob-dash-ok" style="color:#4a4a4a">no scheme selected</div>'
     poles = ", ".join(format_pole(complex(p)) for p in np.sort_complex(out["sliding_poles"]))
     return (_actuator_box(out) + '<div class="ehdob-dash-ok" style="border-left:5px solid #2e7d32;background:#eef7ee;'
             'padding:6px 10px;margin:4px 0;color:#1b4d1e">'
             f'&#10003; {html.escape(out["message"])}. k = [{", ".join(f"{x:.4g}" for x in out["k"])}] '
             f'({html.escape(out["k_label"])}); sliding poles eig(A<sub>n</sub> − b<sub>n</sub>k): {poles}'
-            f' &nbsp;<span style="color:#777">({out["timing"].get("total", 0) * 1e3:.0f} ms)</span></div>')
+            f' &nbsp;<span style="color:#4a4a4a">({out["timing"].get("total", 0) * 1e3:.0f} ms)</span></div>')
 
 
 def _actuator_box(out: dict) -> str:
@@ -314,7 +336,7 @@ def metrics_html(out: dict) -> str:
     notes_html = f'<ul style="font-size:85%;margin:4px 0">{"".join(notes)}</ul>' if notes else ""
     return ('<table class="ehdob-dash-metrics" style="border-collapse:collapse;font-size:90%">'
             f"{head}{''.join(rows)}</table>{notes_html}"
-            f'<div style="font-size:80%;color:#666">chattering measures (TV, switching rate) computed '
+            f'<div style="font-size:80%;color:#4a4a4a">chattering measures (TV, switching rate) computed '
             f'at the integration step h = {_fmt(st["h"])} s{ts_note}; with switch = sgn they scale with 1/h. '
             "Theorem 1 asks q &gt; |d̃| (condition (2)).</div>")
 
@@ -322,57 +344,42 @@ def metrics_html(out: dict) -> str:
 # ---------------------------------------------------------------------------
 # the widgets (built on first display)
 # ---------------------------------------------------------------------------
-def _gsmc_controls(W, st, nc, style) -> dict:
-    """Sliders and fields of the GSMC tab: q, the k preset and its pole / LQR / manual settings, switch, φ."""
-    w = {"q": W.FloatSlider(value=st["q"], min=0.0, max=5.0, step=0.05, description="q (V)", **nc),
-         "k_preset": W.Dropdown(options=[(v[0], k) for k, v in K_PRESETS.items()], value=st["k_preset"],
-                                description="k", layout=W.Layout(width="480px"), style=style),
-         "pole_omega": W.FloatLogSlider(value=st["pole_omega"], base=10, min=0, max=3, step=0.02,
-                                        description="ω_c (rad/s)", readout_format=".1f", **nc),
-         "pole_zeta": W.FloatSlider(value=st["pole_zeta"], min=0.1, max=0.95, step=0.05, description="ζ", **nc),
-         "pole_p3": W.FloatLogSlider(value=st["pole_p3"], base=10, min=0, max=3.5, step=0.02,
-                                     description="p₃ (rad/s)", readout_format=".1f", **nc)}
-    for i in (1, 2, 3):
-        w[f"lqr_q{i}"] = W.FloatLogSlider(value=st[f"lqr_q{i}"], base=10, min=-8, max=4, step=0.1,
-                                          description=f"Q{i}{i}", readout_format=".2e", **nc)
-    w["lqr_r"] = W.FloatLogSlider(value=st["lqr_r"], base=10, min=-4, max=2, step=0.1, description="R",
-                                  readout_format=".2e", **nc)
+#: Width of a control (caption included: ``sliders.widget`` gives the caption the room it needs).
+_CONTROL_WIDTH = "440px"
+
+
+def _gsmc_controls(W, st) -> dict:
+    """Controls of the GSMC tab: q, the k preset and its pole / LQR / manual settings, switch, φ.
+
+    Every slider and drop-down with a spec in :mod:`ehdob_core.sliders` is built from it (one source
+    for ranges, positions, readouts and units); only the manual k entries and the switch have none.
+    """
+    names = ("q", "pole_omega", "pole_zeta", "pole_p3", "lqr_q1", "lqr_q2", "lqr_q3", "lqr_r", "phi")
+    w = {name: sliders.widget(name, st[name], width=_CONTROL_WIDTH) for name in names}
+    w["k_preset"] = sliders.widget("k_preset", st["k_preset"], width="520px")
     for i in (1, 2, 3):
         w[f"k{i}"] = W.FloatText(value=st[f"k{i}"], description=f"k{i}", layout=W.Layout(width="200px"),
                                  style={"description_width": "30px"})
     w["switch"] = W.ToggleButtons(options=[("sgn", "sgn"), ("sat(s/φ)", "sat"), ("eq (ideal)", "eq")],
-                                  value=st["switch"], description="switch", style=style)
-    w["phi"] = W.FloatLogSlider(value=st["phi"], base=10, min=-2, max=3, step=0.05, description="φ (sat width)",
-                                readout_format=".3g", **nc)
+                                  value=st["switch"], description="switch", style={"description_width": "initial"})
     return w
 
 
-def _scenario_controls(W, st, nc, style) -> dict:
-    """τ, the reference, the window, the sample time, the step and the actual plant."""
-    w = {"tau": W.FloatLogSlider(value=st["tau"], base=10, min=-3.5, max=-0.5, step=0.02, description="τ (s)",
-                                 readout_format=".4f", **nc),
-         "amplitude": W.FloatSlider(value=st["amplitude"], min=0.0, max=30.0, step=0.5,
-                                    description="amplitude (deg)", **nc),
-         "frequency": W.FloatSlider(value=st["frequency"], min=0.1, max=5.0, step=0.1,
-                                    description="frequency (Hz)", **nc),
-         "t_final": W.FloatSlider(value=st["t_final"], min=0.5, max=5.0, step=0.5, description="window (s)", **nc)}
-    ts_opts = [("continuous", 0.0), ("0.1 ms", 1e-4), ("0.5 ms", 5e-4), ("1 ms", 1e-3), ("2 ms", 2e-3),
-               ("3 ms", 3e-3), ("5 ms", 5e-3), ("10 ms", 1e-2)]
-    ts_val = 0.0 if st["Ts"] is None else float(st["Ts"])
-    if ts_val not in [v for _, v in ts_opts]:
-        ts_opts.append((f"{ts_val * 1e3:g} ms", ts_val))
-    w["Ts"] = W.Dropdown(options=ts_opts, value=ts_val, description="controller Ts", style=style)
-    h_opts = [(f"{h:g} s" + (" (simulator default)" if h == DEFAULT_H else ""), h)
-              for h in sorted({DASHBOARD_H, DEFAULT_H, 2e-5}, reverse=True)]
-    if float(st["h"]) not in [v for _, v in h_opts]:
-        h_opts.append((f"{st['h']:g} s", float(st["h"])))
-    w["h"] = W.Dropdown(options=h_opts, value=float(st["h"]), description="step h", style=style)
-    w["K_a"] = W.FloatSlider(value=st["K_a"], min=5.0, max=40.0, step=0.5, description="actual K_a", **nc)
-    w["omega_h"] = W.FloatSlider(value=st["omega_h"], min=20.0, max=200.0, step=1.0,
-                                 description="actual ω_h (rad/s)", **nc)
-    w["xi_h"] = W.FloatSlider(value=st["xi_h"], min=0.05, max=1.0, step=0.01, description="actual ξ_h", **nc)
+def _h_label(h: float) -> str:
+    text = f"{h * 1e3:g} ms" if h >= 1e-4 else f"{h * 1e6:g} µs"
+    return text + (" (simulator default)" if h == DEFAULT_H else "")
+
+
+def _scenario_controls(W, st) -> dict:
+    """τ, the reference, the window, the sample time, the step and the actual plant (specs of :mod:`ehdob_core.sliders`)."""
+    names = ("tau", "amplitude", "frequency", "t_final", "Ts", "K_a", "omega_h", "xi_h")
+    w = {name: sliders.widget(name, st[name], width=_CONTROL_WIDTH) for name in names}
+    steps = sorted({DASHBOARD_H, DEFAULT_H, 2e-5, float(st["h"])}, reverse=True)
+    w["h"] = W.Dropdown(options=[(_h_label(h), h) for h in steps], value=float(st["h"]),
+                        description="integration step h", style={"description_width": "initial"},
+                        layout=W.Layout(width=_CONTROL_WIDTH))
     w["force"] = W.Checkbox(value=bool(st["force"]), description="simulate even if a sufficient test fails",
-                            indent=False)
+                            indent=False, layout=W.Layout(width=_CONTROL_WIDTH))
     return w
 
 
@@ -435,7 +442,7 @@ class TuningDashboard:
         self.params = params
         self.settings = dict(DEFAULT_SETTINGS, **settings)
         self.max_points, self.dpi, self.cache_size = int(max_points), dpi, int(cache_size)
-        self.view = DashboardView(figsize, dpi, png_compress_level)
+        self.view = DashboardView(figsize, dpi, png_compress_level, v_max=params.v_max)
         self._cache: OrderedDict = OrderedDict()
         self._ui = None
         self._busy = False
@@ -565,8 +572,9 @@ class TuningDashboard:
         else:
             out["message"] = "all selected schemes simulated; no stability test failed"
         T = float(st["t_final"])
+        beyond = {sch: m["max_v"] for sch, m in out["metrics"].items() if sch in out["warnings"]}
         self.png = self.view.draw(T if np.isfinite(T) and T > 0 else DEFAULT_SETTINGS["t_final"], entries,
-                                  out["problems"])
+                                  out["problems"], beyond)
         out["timing"] = dict(simulate=t1 - t0, draw=time.perf_counter() - t1, total=time.perf_counter() - t0)
         self.last = out
         if self._ui is not None:
@@ -582,15 +590,32 @@ class TuningDashboard:
             self._on_change()
         return self._ui
 
-    def _repr_mimebundle_(self, **kwargs):
-        return self.ui._repr_mimebundle_(**kwargs)
+    def _ipython_display_(self):
+        """Live widgets in a Jupyter server; elsewhere (the book build, nbval) the figure as a picture.
+
+        A static page cannot run the dashboard (no kernel), and ipywidgets' image has no alt
+        text: the book shows the figure at the current settings as a plain PNG, which the
+        chapter's cell declares as a numbered figure with caption and alt text.
+        """
+        from IPython.display import Image, display
+
+        if kernel_free.in_live_jupyter():
+            display(self.ui)
+            display(sliders.keyboard_fix())
+        else:
+            display(Image(self.book_png(), format="png"))
+
+    def book_png(self, dpi: float = 110) -> bytes:
+        """The figure at the current settings (updated first if needed) as a PNG at ``dpi``, for a static page."""
+        if self.last is None:
+            self.update()
+        return self.view.book_png(dpi)
 
     def _build_ui(self):
         import ipywidgets as W
 
-        st, style = self.settings, {"description_width": "120px"}
-        nc = dict(continuous_update=False, layout=W.Layout(width="360px"), style=style)   # every change re-simulates
-        self._w = w = {**_gsmc_controls(W, st, nc, style), **_scenario_controls(W, st, nc, style)}
+        st = self.settings               # sliders.widget: continuous_update=False (every change re-simulates)
+        self._w = w = {**_gsmc_controls(W, st), **_scenario_controls(W, st)}
         self._scheme_boxes = {s: W.ToggleButton(value=s in st["schemes"], description=SCHEME_LABELS[s],
                                                 layout=W.Layout(width="110px")) for s in SCHEMES}
         for s, b in self._scheme_boxes.items():
@@ -628,7 +653,7 @@ class TuningDashboard:
         try:
             for name, widget in self._w.items():
                 val = DEFAULT_SETTINGS[name]
-                widget.value = 0.0 if name == "Ts" and val is None else val
+                widget.value = val
             for s, b in self._scheme_boxes.items():
                 b.value = s in DEFAULT_SETTINGS["schemes"]
         finally:

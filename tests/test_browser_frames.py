@@ -82,8 +82,9 @@ def test_generated_frames_page_reacts_to_sliders(chromium, tmp_path, frameset, s
     page = ('<!doctype html><html><head><meta charset="utf-8"><link rel="icon" href="data:,">'
             f"<title>frames</title></head><body>{snippet}</body></html>")
     (tmp_path / "frames.html").write_text(page, encoding="utf8")
-    payload = json.loads(snippet.split('class="ehdob-frames-data">', 1)[1].split("</script>", 1)[0])
-    expected = dict(shape=payload["shape"], frames=frameset.data(), srcs=[f["src"] for f in payload["frames"]])
+    payload = json.loads(snippet.split('class="ehdob-kf-data">', 1)[1].split("</script>", 1)[0])
+    expected = dict(shape=payload["shape"], frames=frameset.data(),
+                    srcs=[payload["sources"][f["s"]] for f in payload["frames"]])
     with bs.serve_directory(tmp_path) as url:
         rep = bs.load_page(chromium, url + "frames.html", url)
         assert not rep.console_errors, rep.console_errors

@@ -106,32 +106,70 @@ class _Collect(HTMLParser):
 
 
 def test_html_snippet_is_self_contained(fs, snippet):
+    """One kernel-free block (ehdob_core.kernel_free): sliders with the live sliders' readouts, inline PNGs."""
+    from ehdob_core import sliders
+
     p = _Collect()
     p.feed(snippet)
     containers = [a for t, a in p.tags if "data-ehdob-frames" in a]
     assert len(containers) == 1 and containers[0]["data-ehdob-frames"] == "8"
-    sliders = [a for t, a in p.tags if t == "input"]
-    assert [a["type"] for a in sliders] == ["range"] * 3
-    assert [int(a["max"]) for a in sliders] == [n - 1 for n in fs.shape]
+    assert "ehdob-kf" in containers[0]["class"]
+    ranges = [a for t, a in p.tags if t == "input"]
+    assert [a["type"] for a in ranges] == ["range"] * 3
+    assert [int(a["max"]) for a in ranges] == [n - 1 for n in fs.shape]
+    # the readout of the frame shown first is the live slider's ("30 ms", "0.5 V", "paper's k")
+    i0 = fs.index_of(tau=0.03, q=0.5, k_preset="paper")
+    assert [a["aria-valuetext"] for a in ranges] == [sliders.format_value("tau", 0.03),
+                                                    sliders.format_value("q", 0.5), "paper's k"]
     imgs = [a for t, a in p.tags if t == "img"]
     assert len(imgs) == 1 and imgs[0]["src"].startswith("data:image/png;base64,")
-    assert [a for t, a in p.tags if "ehdob-frame-label" in a.get("class", "")]
-    # one PNG per frame in the JSON block, each a valid PNG
+    assert imgs[0]["alt"] == fs.frames[i0]["alt"] and "DOB+GSMC" in imgs[0]["alt"]
+    # one PNG per distinct frame in the JSON block, each a valid PNG
     (data_attrs, blob), (js_attrs, js) = p.scripts
     assert data_attrs["type"] == "application/json" and "type" not in js_attrs
     payload = json.loads(blob)
     assert payload["shape"] == list(fs.shape) and len(payload["frames"]) == 8
-    for fr in payload["frames"]:
-        raw = base64.b64decode(fr["src"].split(",", 1)[1])
-        assert raw.startswith(PNG_SIGNATURE)
-    assert len({fr["src"] for fr in payload["frames"]}) == 8          # every frame differs
+    for src in payload["sources"]:
+        assert base64.b64decode(src.split(",", 1)[1]).startswith(PNG_SIGNATURE)
+    assert len({fr["s"] for fr in payload["frames"]}) == 8          # every frame differs
     # the frame shown without JavaScript is the one nearest the paper's τ, its q and k
-    i0 = fs.index_of(tau=0.03, q=0.5, k_preset="paper")
-    assert imgs[0]["src"] == payload["frames"][i0]["src"]
+    assert imgs[0]["src"] == payload["sources"][payload["frames"][i0]["s"]]
+    assert [fr["alt"] for fr in payload["frames"]] == [f["alt"] for f in fs.frames]
     # no external resource, no CDN: nothing is loaded from a URL
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", snippet)
     assert "http://" not in js and "https://" not in js and "import(" not in js
     assert "</script" not in blob.lower()
+
+
+def test_actuator_warning_is_an_amber_line_under_the_frame(fs):
+    """The paper's k kicks v to 17 V at t = 0: beyond ±v_max, so the frame says so in amber, in text and alt."""
+    paper, fast = fs.frame(tau=0.03, q=0.5, k_preset="paper"), fs.frame(tau=0.03, q=0.5, k_preset="poles-30")
+    assert paper["metrics"]["max_v"] > PAPER.v_max and paper["warnings"]
+    assert paper["html"].count("ehdob-frame-warning") == len(paper["warnings"]) and "#d97706" in paper["html"]
+    assert "beyond the actuator range" in paper["alt"]
+    # the text under the image (its textContent) is the frame's text
+    assert re.sub(r"<[^>]+>", "", paper["html"]).replace("&#x27;", "'") == paper["text"]
+    assert (fast["metrics"]["max_v"] > PAPER.v_max) == bool(fast["warnings"])
+
+
+def test_default_grid_is_the_sliders_grid():
+    from ehdob_core import sliders
+
+    assert F.DEFAULT_GRID["tau"] == sliders.frame_values("tau", 5) and PAPER.tau in F.DEFAULT_GRID["tau"]
+    assert F.DEFAULT_GRID["q"] == sliders.frame_values("q", 5) and PAPER.q in F.DEFAULT_GRID["q"]
+    assert F.DEFAULT_GRID["k_preset"] == sliders.frame_values("k_preset")
+    assert all(sliders.spec(n).position(v) is not None for n in ("tau", "k_preset") for v in F.DEFAULT_GRID[n])
+
+
+def test_live_jupyter_gets_a_note_not_the_frames(fs, monkeypatch):
+    monkeypatch.setenv("EHDOB_KERNEL_FREE", "never")            # as under a Jupyter server
+    kf = fs.kernel_free_slider(initial={"tau": 0.03, "q": 0.5, "k_preset": "paper"})
+    bundle = kf._repr_mimebundle_()
+    assert "data-ehdob-frames" not in bundle["text/html"] and "dashboard" in bundle["text/html"]
+    assert "image/png" not in bundle and len(bundle["text/html"]) < 500
+    monkeypatch.setenv("EHDOB_KERNEL_FREE", "always")           # the book build
+    bundle = fs._repr_mimebundle_()
+    assert "data-ehdob-frames" in bundle["text/html"] and bundle["image/png"].startswith(PNG_SIGNATURE)
 
 
 def test_page_weight_within_budget(fs, snippet):

@@ -210,7 +210,7 @@ def test_widget_callbacks_never_raise(monkeypatch):
     assert d._pole_box.layout.display == "none"
     d._w["k_preset"].value = "poles"
     assert d._pole_box.layout.display == ""
-    d._w["pole_omega"].value = 40.0
+    d._w["pole_omega"].value = 50.0               # a position of the pole_omega slider (ehdob_core.sliders)
     assert d.last["k_label"].startswith("poles")
     d._scheme_boxes["gsmc"].value = True
     assert "gsmc" in d.last["settings"]["schemes"]
@@ -263,3 +263,59 @@ def test_bad_setting_values_warn_and_name_the_setting(dash, name, value):
     out = dash.update(**{name: value})
     assert out["status"] == "warning" and f"setting {name}" in out["message"]
     assert dash.settings[name] == before[name]          # the previous value is kept
+
+
+# ----------------------------------------------------------------------------- one source, the book's figure
+def test_controls_are_built_from_the_slider_specs():
+    """Every dashboard control with a spec in ehdob_core.sliders has exactly the spec's range or positions."""
+    pytest.importorskip("ipywidgets")
+    from ehdob_core import sliders
+
+    d = TuningDashboard()
+    d.ui
+    with_spec = [name for name in d._w if name in sliders.SLIDERS or name == "k_preset"]
+    assert {"tau", "q", "phi", "pole_omega", "Ts", "k_preset", "amplitude", "omega_h"} <= set(with_spec)
+    for name in with_spec:
+        sp, w = sliders.spec(name), d._w[name]
+        assert w.description == sp.description, name
+        if sp.kind == "linear":
+            assert (w.min, w.max, w.step) == (sp.lo, sp.hi, sp.step), name
+        else:
+            assert [v for _, v in w.options] == list(sp.values), name
+    # the captions are never cut off: they get the room they need
+    assert all(w.style.description_width == "initial" for n, w in d._w.items() if hasattr(w, "style")
+               and n not in ("k1", "k2", "k3", "force"))
+    assert "simulator default" in d._w["h"].options[0][0] and d._w["h"].layout.width == d._w["tau"].layout.width
+    assert "ω_p" in d._w["pole_omega"].description and d.view._YLABELS["s"] == "s (deg)"
+
+
+def test_actuator_range_is_drawn_and_listed(dash):
+    out = _reset(dash)
+    assert set(out["warnings"]) == set(W.DEFAULT_SETTINGS["schemes"])       # every paper scheme exceeds ±v_max
+    ax_v = dash.view.axes["v"]
+    levels = sorted(ln.get_ydata()[0] for ln in ax_v.get_lines() if ln.get_linestyle() == "--")
+    assert levels == [-PAPER.v_max, PAPER.v_max]
+    text = dash.view._actuator_text.get_text()
+    assert text.count("beyond the actuator range") == 3 and f"{out['metrics']['dob+gsmc']['max_v']:.3g} V" in text
+    html = dash.status_html(out) + dash.metrics_html(out)
+    assert "ehdob-dash-actuator" in html and "#777" not in html and "#666" not in html
+    quiet = _reset(dash, amplitude=2.0, schemes=("pid+dob",))               # a small reference stays in range
+    assert not quiet["warnings"] and dash.view._actuator_text.get_text() == ""
+
+
+def test_display_is_live_widgets_in_jupyter_and_a_picture_elsewhere(monkeypatch):
+    pytest.importorskip("ipywidgets")
+    import IPython.display
+
+    shown = []
+    monkeypatch.setattr(IPython.display, "display", lambda *objs, **kw: shown.extend(objs))
+    d = TuningDashboard()
+    monkeypatch.setenv("EHDOB_KERNEL_FREE", "always")           # the book build: no kernel behind the page
+    d._ipython_display_()
+    (img,) = shown
+    assert isinstance(img, IPython.display.Image) and img.data.startswith(PNG_SIGNATURE)
+    assert d._ui is None                                        # no widget state ends up in the book
+    shown.clear()
+    monkeypatch.setenv("EHDOB_KERNEL_FREE", "never")            # a Jupyter server
+    d._ipython_display_()
+    assert shown[0] is d.ui and isinstance(shown[1], IPython.display.Javascript)
