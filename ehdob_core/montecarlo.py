@@ -24,7 +24,7 @@ from .dob import q_filter, small_gain_margin
 from .plant import actual_plant_tf, nominal_plant_tf
 from .simulate import SimulationDiverged, simulate, single_blas_thread
 
-__all__ = ["UNCERTAIN", "DEFAULT_SPREAD", "OK", "UNSTABLE", "DIVERGED", "STATUS_NAMES", "draw_factors",
+__all__ = ["UNCERTAIN", "LOADS", "DEFAULT_SPREAD", "FRICTION_TO_ZERO_SPREAD", "OK", "UNSTABLE", "DIVERGED", "STATUS_NAMES", "draw_factors",
            "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult", "run_monte_carlo"]
 
 #: The plant and load parameters that are uncertain (the controllers keep the nominal model).
@@ -33,9 +33,17 @@ UNCERTAIN = ("K_a", "omega_h", "xi_h", "M_f0", "J", "K_d", "K_p")
 #: Issue #8: K_a, ω_h, ξ_h within ±20 %, friction M_f0 within ±50 % (relative half-widths).
 DEFAULT_SPREAD = {"K_a": 0.2, "omega_h": 0.2, "xi_h": 0.2, "M_f0": 0.5}
 
+#: Issue 14 §3: as :data:`DEFAULT_SPREAD`, but the friction factor uniform on [0, 2] — down to no
+#: friction at all (mean: the paper's M_f0), where the DOB no longer helps the PID (chapter 07).
+FRICTION_TO_ZERO_SPREAD = {"K_a": 0.2, "omega_h": 0.2, "xi_h": 0.2, "M_f0": 1.0}
+
 #: Run outcomes in :attr:`MonteCarloResult.status`.
 OK, UNSTABLE, DIVERGED = 0, 1, 2
 STATUS_NAMES = {OK: "ok", UNSTABLE: "refused: loop unstable", DIVERGED: "diverged"}
+
+
+#: The load coefficients: a load may vanish, so their half-width may reach 1 (factor on [0, 2]).
+LOADS = ("M_f0", "J", "K_d", "K_p")
 
 
 def _check_spread(spread):
@@ -43,8 +51,14 @@ def _check_spread(spread):
     for name, w in spread.items():
         if name not in UNCERTAIN:
             raise ValueError(f"spread names must be among {UNCERTAIN}, got {name!r}")
-        if isinstance(w, bool) or not np.isscalar(w) or not np.isfinite(w) or not 0 <= w < 1:
-            raise ValueError(f"spread[{name!r}] must be a relative half-width 0 ≤ w < 1, got {w!r}")
+        if isinstance(w, bool) or not np.isscalar(w) or not np.isfinite(w):
+            raise ValueError(f"spread[{name!r}] must be a finite relative half-width, got {w!r}")
+        if name in LOADS and not 0 <= w <= 1:
+            raise ValueError(f"spread[{name!r}] must be a relative half-width 0 ≤ w ≤ 1 (a load may vanish, "
+                             f"it may not change sign), got {w!r}")
+        if name not in LOADS and not 0 <= w < 1:
+            raise ValueError(f"spread[{name!r}] must be a relative half-width 0 ≤ w < 1 (a plant parameter "
+                             f"stays positive), got {w!r}")
     return spread
 
 
@@ -78,7 +92,9 @@ def draw_plants(n: int, seed: int = 0, spread: dict | None = None,
         Seed of :func:`numpy.random.default_rng` (reproducible).
     spread : dict, optional
         Relative half-width per parameter of :data:`UNCERTAIN` (uniform
-        distribution); default :data:`DEFAULT_SPREAD`.
+        distribution); default :data:`DEFAULT_SPREAD`.  Below 1 for the
+        plant (K_a, ω_h, ξ_h stay positive); up to 1 for the loads of
+        Eq. (2) (:data:`LOADS`: a factor on [0, 2] includes no load at all).
     base : PaperParams
         Nominal design; only the fields in ``spread`` change.
     """
