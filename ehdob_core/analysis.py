@@ -185,3 +185,52 @@ def fastest_equal_poles(v_limit: float, lo: float, hi: float, scheme: str = "dob
         k = tuple(float(x) for x in equal_pole_gain(params, w0))
         return simulate(scheme, window[1], params=params, k=k, **sim).max_abs(*window, signal="v") - v_limit
     return _log_root(excess, lo, hi, rtol, f"the peak |v| of {scheme} minus {v_limit:g} V")
+
+
+@single_threaded
+def filtered_derivative_limit(scheme: str = "pid", lo: float = 100.0, hi: float = 1e4, rtol: float = 1e-6,
+                              params: PaperParams = PAPER, load: str = "paper") -> float:
+    """The bandwidth N of the PID's filtered derivative k_d·N s/(s + N), in [lo, hi], where the loop changes stability.
+
+    The PID of Sec. 4 written with a realisable derivative (``derivative="filtered"``
+    of :func:`ehdob_core.simulate`): the root of max Re λ(N) = 0 of the closed
+    loop (switching frozen, :func:`ehdob_core.closed_loop_poles`) by brentq on
+    log N, to the relative resolution ``rtol``.  With the default bracket it is
+    the slowest derivative filter the loop tolerates; ``simulate`` refuses a
+    slower one (an unstable loop).  The bracket must hold one change of
+    stability (ValueError otherwise).  ``scheme``: a scheme whose outer
+    controller is the PID.
+    """
+    from . import schemes
+    if schemes.get(scheme).outer != "pid":
+        raise ValueError(f"scheme must have the PID as its outer controller (the filtered derivative is the PID's), "
+                         f"got {scheme!r}")
+
+    def max_real(n):
+        return float(np.max(closed_loop_poles(scheme, params, load, derivative="filtered", N=float(n)).real))
+    return _log_root(max_real, lo, hi, rtol, f"max Re λ of the {scheme} loop with a filtered derivative")
+
+
+def gain_design_metrics(k, params: PaperParams = PAPER, window=(0.0, 2.0), scheme: str = "dob+gsmc") -> dict:
+    """What a sliding gain k (Eq. (10)) buys and costs on the paper's scenario: the points of chapter 08's trade-off.
+
+    Returns a dict: ``slowest`` (the smallest |Re λ| of A_n − b_n k, Eq. (18):
+    the speed of the sliding motion, rad/s), ``peak_v`` (max |v| over ``window``
+    of the simulated run, V), ``rms`` (RMS tracking error over ``window``, deg),
+    ``Tc`` (the critical sample time of the digital loop,
+    :func:`ehdob_core.critical_sample_time`, s) and ``k3`` (the acceleration
+    gain, which sets Tc ≈ 2/(K_a ω_h² k₃)).
+    """
+    from .gsmc import closed_loop_matrix
+    from .sampled import critical_sample_time
+    k = tuple(float(x) for x in np.asarray(k, float).ravel())
+    if len(k) != 3:
+        raise ValueError(f"k must have three entries [k1, k2, k3], got {len(k)}")
+    p = params.replace(k=k)
+    r = simulate(scheme, window[1], params=p)
+    lam = np.linalg.eigvals(closed_loop_matrix(p))
+    return dict(slowest=float(np.min(np.abs(lam.real))), peak_v=r.max_abs(*window, signal="v"), rms=r.rms(*window),
+                Tc=critical_sample_time(scheme, p), k3=k[2])
+
+
+__all__ += ["filtered_derivative_limit", "gain_design_metrics"]

@@ -174,3 +174,46 @@ def show_terms(lhs: str, expr, per_line: int = 2):
         from IPython.display import Math, display
         display(Math(tex))
     return tex
+
+
+def table(headers, rows, align=None):
+    """A small table for a chapter page: Markdown in Jupyter, HTML in the built book.
+
+    Parameters
+    ----------
+    headers : sequence of str
+        Column titles.
+    rows : sequence of sequences
+        One sequence of cells per row, as many as ``headers``; a cell is shown
+        as ``str(cell)`` (format numbers first, e.g. with an f-string).
+    align : str, optional
+        One letter per column, ``"l"`` (left) or ``"r"`` (right); default: the
+        first column left, the others right.
+
+    Returns
+    -------
+    ehdob_core.reproduce.Table
+        Displayed as a pipe table (``_repr_markdown_``) and as HTML
+        (``_repr_html_``: MyST-NB renders Markdown outputs without tables).
+    """
+    from .reproduce import Table
+
+    headers = [str(h) for h in headers]
+    rows = [[str(c) for c in r] for r in rows]
+    n = len(headers)
+    if n == 0:
+        raise ValueError("headers must name at least one column")
+    bad = [i for i, r in enumerate(rows) if len(r) != n]
+    if bad:
+        raise ValueError(f"every row must have len(headers) = {n} cells; row {bad[0]} has {len(rows[bad[0]])}")
+    align = "l" + "r" * (n - 1) if align is None else str(align)
+    if len(align) != n or set(align) - {"l", "r"}:
+        raise ValueError(f"align must be {n} letters 'l' or 'r' (one per column), got {align!r}")
+
+    def line(cells):
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+    rule = "|" + "|".join(":---" if a == "l" else "---:" for a in align) + "|"
+    return Table("\n".join([line(headers), rule, *map(line, rows)]) + "\n")
+
+
+__all__ += ["table"]
