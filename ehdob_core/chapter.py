@@ -198,6 +198,11 @@ def table(headers, rows, align=None):
     """
     from .reproduce import Table
 
+    class _Padded(Table):
+        # the book has no table style of its own for these: pad the cells so columns stay apart
+        def _repr_html_(self):
+            return super()._repr_html_().replace('style="text-align:', 'style="padding:0.15em 0.7em;text-align:')
+
     headers = [str(h) for h in headers]
     rows = [[str(c) for c in r] for r in rows]
     n = len(headers)
@@ -213,7 +218,7 @@ def table(headers, rows, align=None):
     def line(cells):
         return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
     rule = "|" + "|".join(":---" if a == "l" else "---:" for a in align) + "|"
-    return Table("\n".join([line(headers), rule, *map(line, rows)]) + "\n")
+    return _Padded("\n".join([line(headers), rule, *map(line, rows)]) + "\n")
 
 
 __all__ += ["table"]

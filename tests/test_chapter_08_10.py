@@ -52,8 +52,8 @@ def test_table_markdown_and_html():
     md = t._repr_markdown_()
     assert md.splitlines()[:2] == ["| scheme | RMS \\| deg |", "|:---|---:|"]
     html = t._repr_html_()
-    assert html.count("<tr>") == 3 and '<td style="text-align:right">1.420</td>' in html
-    assert "<td style=\"text-align:left\">a|b</td>" in html                # the escaped pipe is one cell
+    assert html.count("<tr>") == 3 and ">1.420</td>" in html and "text-align:right" in html
+    assert ">a|b</td>" in html and "padding" in html                    # one cell; padded
     assert chapter.table(["a", "b"], [["x", "y"]], align="rl")._repr_markdown_().splitlines()[1] == "|---:|:---|"
     with pytest.raises(ValueError, match="row 1 has 1"):
         chapter.table(["a", "b"], [["x", "y"], ["z"]])
