@@ -212,7 +212,9 @@ def filtered_derivative_limit(scheme: str = "pid", lo: float = 100.0, hi: float 
 
 
 def gain_design_metrics(k, params: PaperParams = PAPER, window=(0.0, 2.0), scheme: str = "dob+gsmc") -> dict:
-    """What a sliding gain k (Eq. (10)) buys and costs on the paper's scenario: the points of chapter 08's trade-off.
+    """What a sliding gain k (Eq. (10)) buys and costs on the paper's scenario.
+
+    The points of the better-gains chapter's trade-off figure.
 
     Returns a dict: ``slowest`` (the smallest |Re λ| of A_n − b_n k, Eq. (18):
     the speed of the sliding motion, rad/s), ``peak_v`` (max |v| over ``window``

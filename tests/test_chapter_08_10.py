@@ -1,4 +1,7 @@
-"""What chapters 08-10 added to the package: each against theory or an independent computation."""
+"""What the better-gains, chattering and measuring chapters added to the package.
+
+Each function against theory or an independent computation.
+"""
 import numpy as np
 import pytest
 import scipy.optimize
