@@ -1,6 +1,6 @@
 """Loop analysis for the chapters: estimators, loop transfer functions, noise, stability limits.
 
-The reusable numerics of chapters 08 and 10, with tests:
+The reusable numerics of the better-gains and measuring-the-state chapters, with tests:
 
 * estimator options — :func:`observer_options` (poles α·default),
   :func:`differentiator_options`;
@@ -13,7 +13,7 @@ The reusable numerics of chapters 08 and 10, with tests:
   :func:`differentiator_limit` (the ω_f where a state-variable filter
   destabilises or stabilises the loop), :func:`binomial_filter_limit` (the
   same for the toy loop ω_c/s), :func:`slowest_observer_scale`,
-  :func:`fastest_equal_poles` (chapter 08's gain within an actuator limit);
+  :func:`fastest_equal_poles` (the better-gains chapter's gain within an actuator limit);
 * :func:`eigenvalue_mismatch` (how far eigenvalues are from where a theorem
   puts them).
 """
@@ -135,7 +135,7 @@ def differentiator_limit(scheme: str, lo: float = 100.0, hi: float = 1e5, rtol: 
     log ω_f, to the relative resolution ``rtol``; the bracket must hold one
     change of stability (a sign change of max Re λ; ValueError otherwise).
     With the default bracket it is the slowest differentiator a scheme
-    tolerates; chapter 10 also brackets the edges of a window of very slow
+    tolerates; the measuring-the-state chapter also brackets the edges of a window of very slow
     stable filters.
     """
     return _log_root(lambda wf: critical_eigenvalue(scheme, params, load, **differentiator_options(wf)).real,

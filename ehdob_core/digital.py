@@ -1,4 +1,4 @@
-"""Digital controllers in chapter 06's words: runs that may blow up, and a chattering measure.
+"""Digital controllers in the going-digital chapter's words: runs that may blow up, and a chattering measure.
 
 The digital controller itself, its sampled loop and their stability live in
 :mod:`ehdob_core.sampled` (keywords ``discretisation``,
@@ -6,7 +6,7 @@ The digital controller itself, its sampled loop and their stability live in
 only simulation can tell — :func:`simulate_sampled` with the pre-check off
 and divergence allowed, :func:`diverges`, a simulation-only search for the
 critical sample time, :func:`chattering_amplitude` — and keeps the short
-names chapter 06 uses, as thin aliases that call :mod:`ehdob_core.sampled`
+names the going-digital chapter uses, as thin aliases that call :mod:`ehdob_core.sampled`
 with ``method`` for ``discretisation`` and ``sigma_method`` for
 ``sigma_discretisation``:
 :func:`sampled_controller`, :func:`sampled_loop`, :func:`spectral_radius`,

@@ -48,9 +48,9 @@ import numpy as np
 import PIL.Image
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator, NullLocator
+from matplotlib.ticker import NullLocator
 
-from . import dob, gsmc, kernel_free, plant, schemes, sliders
+from . import dob, gsmc, kernel_free, plant, plotting, schemes, sliders
 from .sliders import KEYBOARD_JS, keyboard_fix
 from .params import PAPER, PaperParams
 from .reference import SineReference
@@ -63,23 +63,6 @@ __all__ = ["Explorer", "DobTauExplorer", "GsmcExplorer", "dob_tau_explorer", "gs
 # ---------------------------------------------------------------------------
 # the common machinery
 # ---------------------------------------------------------------------------
-def _nice_limits(arrays, nbins: int = 5, margin: float = 0.04) -> tuple[float, float]:
-    """Tick-aligned limits enclosing every finite value of ``arrays``."""
-    finite = [np.asarray(a)[np.isfinite(a)] for a in arrays if np.size(a)]
-    finite = [a for a in finite if a.size]
-    if not finite:
-        return -1.0, 1.0
-    lo, hi = float(min(a.min() for a in finite)), float(max(a.max() for a in finite))
-    span = hi - lo
-    if span <= 1e-12 * max(1.0, abs(lo), abs(hi)):
-        pad = max(abs(lo) * 0.1, 1e-3)
-        lo, hi = lo - pad, hi + pad
-    else:
-        lo, hi = lo - margin * span, hi + margin * span
-    ticks = MaxNLocator(nbins=nbins).tick_values(lo, hi)
-    return float(min(ticks[0], lo)), float(max(ticks[-1], hi))
-
-
 def _keep_limits(current, wanted, fill: float = 0.5):
     """Hysteresis: keep ``current`` while ``wanted`` fits inside and fills at least ``fill`` of it."""
     (clo, chi), (wlo, whi) = current, wanted
@@ -580,10 +563,10 @@ class GsmcExplorer(Explorer):
     # ---------------------------------------------------------------- drawing
     def _limits(self, r):
         arrays_e = [r["e_pred"]] + ([r["e"][1]] if r["ok"] else [])
-        lim_e = _nice_limits(arrays_e)
+        lim_e = plotting.nice_limits(arrays_e, margin=0.04)
         if r["ok"] and r["v_late"].size:
             vl = r["v_late"]
-            lim_v = _nice_limits([np.array([min(-1.0, 1.2 * vl.min()), max(1.0, 1.2 * vl.max())])], margin=0)
+            lim_v = plotting.nice_limits([np.array([min(-1.0, 1.2 * vl.min()), max(1.0, 1.2 * vl.max())])], margin=0)
         else:
             lim_v = (-1.0, 1.0)
         return lim_e, lim_v

@@ -1,4 +1,4 @@
-"""Precomputed frames: the tuning figure of chapter 05 that works in the static book (no kernel).
+"""Precomputed frames: the figure of the interactive-tuning chapter that works in the static book (no kernel).
 
 A reader of the rendered HTML has no Python kernel, so live sliders cannot
 re-simulate.  Instead, at build time, :func:`compute_frames` simulates the

@@ -199,6 +199,76 @@ def grid_points(axes: Sequence[Axis]) -> list[dict]:
 _uid_counter = itertools.count()
 
 
+def _checked_frames(axes, frames, initial, budget_bytes):
+    """Validate :func:`slider_html`'s arguments; return axes, frames, grid size, start indices, first frame."""
+    axes = _check_axes(axes)
+    frames = list(frames)
+    n = math.prod(len(a) for a in axes)
+    if len(frames) != n:
+        shape = " × ".join(str(len(a)) for a in axes)
+        raise ValueError(f"frames: the grid {shape} has {n} points but {len(frames)} frames were given")
+    for i, f in enumerate(frames):
+        if not isinstance(f, Frame):
+            raise TypeError(f"frames[{i}] must be a kernel_free.Frame, got {type(f).__name__}")
+    if budget_bytes is not None and (isinstance(budget_bytes, bool) or not isinstance(budget_bytes, int)
+                                     or budget_bytes <= 0):
+        raise ValueError(f"budget_bytes must be a positive integer or None, got {budget_bytes!r}")
+    initial = dict(initial or {})
+    unknown = set(initial) - {a.name for a in axes}
+    if unknown:
+        raise ValueError(f"initial: unknown axis {sorted(unknown)}; the axes are {[a.name for a in axes]}")
+    start = [a.index(initial[a.name]) if a.name in initial else 0 for a in axes]
+    i0 = 0
+    for a, i in zip(axes, start):
+        i0 = i0 * len(a) + i
+    return axes, frames, n, start, i0
+
+
+def _frames_payload(axes, frames) -> str:
+    """The JSON the block's script reads (shapes, readouts, labels, each image once, per-frame alt/text) and the images."""
+    # identical images are stored once
+    sources, src_of = [], {}
+    frame_src = []
+    for f in frames:
+        uri = f.data_uri
+        if uri not in src_of:
+            src_of[uri] = len(sources)
+            sources.append(uri)
+        frame_src.append(src_of[uri])
+    payload = dict(
+        shape=[len(a) for a in axes],
+        valuetext=[[a.valuetext(i) for i in range(len(a))] for a in axes],
+        labels=[list(a.labels) for a in axes],
+        names=[a.label for a in axes],
+        sources=sources,
+        frames=[dict(s=s, alt=f.alt, **({"text": f.text} if f.text is not None else {}),
+                     **({"html": f.html} if f.html is not None else {}))
+                for s, f in zip(frame_src, frames)],
+    )
+    blob = json.dumps(payload, ensure_ascii=False, separators=(",", ":"))
+    # a string may hold "</script>" or "<!--": "\u003c" is the same JSON and no HTML parser sees a tag
+    blob = blob.replace("<", "\\u003c")
+    return blob, sources
+
+
+def _controls_html(axes, start, uid) -> str:
+    """Label | slider | readout per axis (three grid columns, so the sliders of several axes line up)."""
+    esc = _html.escape
+    controls = []
+    for k, (a, cur) in enumerate(zip(axes, start)):
+        sid = f"{uid}-s{k}"
+        # label | slider | readout: three grid columns, so the sliders of several axes line up
+        controls.append(
+            f'<label for="{sid}">{esc(a.label)}{f" ({esc(a.unit)})" if a.unit else ""}</label>'
+            f'<input type="range" id="{sid}" class="ehdob-kf-slider ehdob-frame-slider" data-axis="{k}" '
+            f'min="0" max="{len(a) - 1}" step="1" value="{cur}" '
+            f'aria-valuetext="{esc(a.valuetext(cur))}" style="width:100%;margin:0" '
+            'data-lm-suppress-shortcuts="true">'
+            f'<output for="{sid}" class="ehdob-kf-value ehdob-frame-value" style="min-width:4.5em;'
+            f'font-variant-numeric:tabular-nums">{esc(a.valuetext(cur))}</output>')
+    return "".join(controls)
+
+
 def slider_html(axes: Sequence[Axis], frames: Sequence[Frame], *, title: str | None = None,
                 initial: Mapping[str, Any] | None = None, note: str | None = None,
                 budget_bytes: int | None = DEFAULT_BUDGET_BYTES, max_width: str = "720px") -> str:
@@ -235,66 +305,14 @@ def slider_html(axes: Sequence[Axis], frames: Sequence[Frame], *, title: str | N
     FrameBudgetExceeded
         The block is heavier than ``budget_bytes``.
     """
-    axes = _check_axes(axes)
-    frames = list(frames)
-    n = math.prod(len(a) for a in axes)
-    if len(frames) != n:
-        shape = " × ".join(str(len(a)) for a in axes)
-        raise ValueError(f"frames: the grid {shape} has {n} points but {len(frames)} frames were given")
-    for i, f in enumerate(frames):
-        if not isinstance(f, Frame):
-            raise TypeError(f"frames[{i}] must be a kernel_free.Frame, got {type(f).__name__}")
-    if budget_bytes is not None and (isinstance(budget_bytes, bool) or not isinstance(budget_bytes, int)
-                                     or budget_bytes <= 0):
-        raise ValueError(f"budget_bytes must be a positive integer or None, got {budget_bytes!r}")
-    initial = dict(initial or {})
-    unknown = set(initial) - {a.name for a in axes}
-    if unknown:
-        raise ValueError(f"initial: unknown axis {sorted(unknown)}; the axes are {[a.name for a in axes]}")
-    start = [a.index(initial[a.name]) if a.name in initial else 0 for a in axes]
-    i0 = 0
-    for a, i in zip(axes, start):
-        i0 = i0 * len(a) + i
-
-    # identical images are stored once
-    sources, src_of = [], {}
-    frame_src = []
-    for f in frames:
-        uri = f.data_uri
-        if uri not in src_of:
-            src_of[uri] = len(sources)
-            sources.append(uri)
-        frame_src.append(src_of[uri])
-    payload = dict(
-        shape=[len(a) for a in axes],
-        valuetext=[[a.valuetext(i) for i in range(len(a))] for a in axes],
-        labels=[list(a.labels) for a in axes],
-        names=[a.label for a in axes],
-        sources=sources,
-        frames=[dict(s=s, alt=f.alt, **({"text": f.text} if f.text is not None else {}),
-                     **({"html": f.html} if f.html is not None else {}))
-                for s, f in zip(frame_src, frames)],
-    )
-    blob = json.dumps(payload, ensure_ascii=False, separators=(",", ":"))
-    # a string may hold "</script>" or "<!--": "\u003c" is the same JSON and no HTML parser sees a tag
-    blob = blob.replace("<", "\\u003c")
+    axes, frames, n, start, i0 = _checked_frames(axes, frames, initial, budget_bytes)
+    blob, sources = _frames_payload(axes, frames)
     digest = hashlib.sha1(blob.encode("utf8")).hexdigest()[:10]
     uid = f"ehdob-kf-{digest}-{next(_uid_counter)}"
     f0 = frames[i0]
     esc = _html.escape
+    controls = _controls_html(axes, start, uid)
 
-    controls = []
-    for k, (a, cur) in enumerate(zip(axes, start)):
-        sid = f"{uid}-s{k}"
-        # label | slider | readout: three grid columns, so the sliders of several axes line up
-        controls.append(
-            f'<label for="{sid}">{esc(a.label)}{f" ({esc(a.unit)})" if a.unit else ""}</label>'
-            f'<input type="range" id="{sid}" class="ehdob-kf-slider ehdob-frame-slider" data-axis="{k}" '
-            f'min="0" max="{len(a) - 1}" step="1" value="{cur}" '
-            f'aria-valuetext="{esc(a.valuetext(cur))}" style="width:100%;margin:0" '
-            'data-lm-suppress-shortcuts="true">'
-            f'<output for="{sid}" class="ehdob-kf-value ehdob-frame-value" style="min-width:4.5em;'
-            f'font-variant-numeric:tabular-nums">{esc(a.valuetext(cur))}</output>')
     if f0.html is not None:
         body0, body_cls = f0.html, "ehdob-kf-html"
     else:
@@ -309,8 +327,8 @@ def slider_html(axes: Sequence[Axis], frames: Sequence[Frame], *, title: str | N
         f'<div id="{uid}-title" class="ehdob-kf-title" style="font-weight:600;margin-bottom:.3em">'
         f'{esc(title or "Precomputed figure: move the sliders")}</div>',
         '<div class="ehdob-kf-controls" style="display:grid;grid-template-columns:max-content minmax(6em,22em) '
-        f'max-content;gap:.25em .7em;align-items:center;margin:.2em 0">{"".join(controls)}</div>',
-        f'<img class="ehdob-kf-img ehdob-frame-img" src="{sources[frame_src[i0]]}" alt="{esc(f0.alt)}" '
+        f'max-content;gap:.25em .7em;align-items:center;margin:.2em 0">{controls}</div>',
+        f'<img class="ehdob-kf-img ehdob-frame-img" src="{frames[i0].data_uri}" alt="{esc(f0.alt)}" '
         'style="width:100%;height:auto;display:block;margin:.4em 0">',
         f'<div class="ehdob-kf-status ehdob-frame-label" role="status" aria-live="polite" aria-atomic="true" '
         f'style="font-weight:600">{esc(status0)}</div>',

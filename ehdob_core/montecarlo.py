@@ -1,4 +1,4 @@
-"""Monte Carlo over plant uncertainty (chapter 07).
+"""Monte Carlo over plant uncertainty (the robustness chapter).
 
 :func:`draw_plants` perturbs the *actual* plant and load of the paper's
 scenario — the controllers (nominal model, τ, gains) stay as designed — by
@@ -34,7 +34,7 @@ UNCERTAIN = ("K_a", "omega_h", "xi_h", "M_f0", "J", "K_d", "K_p")
 DEFAULT_SPREAD = {"K_a": 0.2, "omega_h": 0.2, "xi_h": 0.2, "M_f0": 0.5}
 
 #: Issue 14 §3: as :data:`DEFAULT_SPREAD`, but the friction factor uniform on [0, 2] — down to no
-#: friction at all (mean: the paper's M_f0), where the DOB no longer helps the PID (chapter 07).
+#: friction at all (mean: the paper's M_f0), where the DOB no longer helps the PID (the robustness chapter).
 FRICTION_TO_ZERO_SPREAD = {"K_a": 0.2, "omega_h": 0.2, "xi_h": 0.2, "M_f0": 1.0}
 
 #: Run outcomes in :attr:`MonteCarloResult.status`.

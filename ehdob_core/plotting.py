@@ -65,7 +65,7 @@ def decimate_minmax(t, x, max_points: int = 2000):
 
 def nice_limits(arrays, nbins: int = 5, margin: float = 0.02) -> tuple[float, float]:
     """Round y-limits enclosing every array (tick-aligned, as matplotlib's ``round_numbers``)."""
-    finite = [a[np.isfinite(a)] for a in arrays if np.size(a)]
+    finite = [np.asarray(a)[np.isfinite(a)] for a in arrays if np.size(a)]
     finite = [a for a in finite if a.size]
     if not finite:
         return -1.0, 1.0

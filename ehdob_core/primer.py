@@ -361,6 +361,29 @@ def simulate(x0=(1.0, 0.0), *, c: float = 1.0, q: float = 1.0, d=0.0, d_u=0.0, s
     PrimerResult
     """
     x0 = np.asarray(x0, dtype=float).reshape(-1)
+    K, m = _check_args(x0, c, q, switch, phi, surface, k, Ts, t_final, h)
+    dfun, dufun = _signal("d", d), _signal("d_u", d_u)
+
+    n = int(round(t_final / h))
+    t = np.arange(n + 1) * h
+    dv = np.array([dfun(ti) for ti in t[:-1]] + [dfun(t[-1])], dtype=float)
+    duv = np.array([dufun(ti) for ti in t[:-1]] + [dufun(t[-1])], dtype=float)
+    Z = np.empty((n + 1, 3))
+    U = np.empty(n + 1)
+    s0 = float(c * x0[0] + x0[1]) if surface == "linear" else 0.0
+    z = np.array([x0[0], x0[1], s0])
+    Z[0] = z
+    events: list = []
+    settings = dict(x0=tuple(x0), c=c, q=q, switch=switch, phi=phi, surface=surface, k=tuple(K), Ts=Ts,
+                    t_final=t_final, h=h)
+
+    if m is not None:
+        return _run_sampled(z, Z, U, t, dv, duv, K, c, q, switch, phi, m, s0, h, settings)
+    return _run_continuous(z, Z, U, t, dv, duv, K, c, q, switch, phi, s0, h, events, settings)
+
+
+def _check_args(x0, c, q, switch, phi, surface, k, Ts, t_final, h):
+    """Validate :func:`simulate`'s arguments; return the state feedback K and the samples per period m."""
     if x0.shape != (2,) or not np.all(np.isfinite(x0)):
         raise ValueError(f"x0 must be two finite numbers [x1, x2], got {x0!r}")
     for name, v in (("c", c), ("q", q), ("t_final", t_final), ("h", h)):
@@ -388,42 +411,35 @@ def simulate(x0=(1.0, 0.0), *, c: float = 1.0, q: float = 1.0, d=0.0, d_u=0.0, s
         m = round(Ts / h)
         if m < 1 or not math.isclose(m * h, Ts, rel_tol=1e-9):
             raise ValueError(f"Ts must be a whole multiple of h = {h!r}, got Ts = {Ts!r}")
-    dfun, dufun = _signal("d", d), _signal("d_u", d_u)
+    return K, m
 
-    n = int(round(t_final / h))
-    t = np.arange(n + 1) * h
-    dv = np.array([dfun(ti) for ti in t[:-1]] + [dfun(t[-1])], dtype=float)
-    duv = np.array([dufun(ti) for ti in t[:-1]] + [dufun(t[-1])], dtype=float)
-    Z = np.empty((n + 1, 3))
-    U = np.empty(n + 1)
-    s0 = float(c * x0[0] + x0[1]) if surface == "linear" else 0.0
-    z = np.array([x0[0], x0[1], s0])
-    Z[0] = z
-    events: list = []
-    settings = dict(x0=tuple(x0), c=c, q=q, switch=switch, phi=phi, surface=surface, k=tuple(K), Ts=Ts,
-                    t_final=t_final, h=h)
 
-    if m is not None:
-        key = _sampled_matrix(K, c)
-        Phi, Gam = _propagator(key, 3, h)
-        u = 0.0
-        for i in range(n):
-            if i % m == 0:
-                delta = dv[i] + c * duv[i]
-                u = float(-K @ z[:2]) - (delta if switch == "eq" else q * _sw(z[2], switch, phi))
-            U[i] = u
-            z = Phi @ z + Gam @ np.array([u, dv[i], duv[i]])
-            Z[i + 1] = z
-        U[n] = U[n - 1]
-        sgn_changes = np.nonzero(np.diff(np.sign(Z[:, 2])))[0]
-        if switch == "sat":
-            inside = np.nonzero(np.abs(Z[:, 2]) <= phi)[0]
-            t_reach = float(t[inside[0]]) if inside.size else math.nan
-        else:
-            t_reach = 0.0 if s0 == 0 else (float(t[sgn_changes[0] + 1]) if sgn_changes.size else math.nan)
-        return PrimerResult(t, Z[:, 0], Z[:, 1], Z[:, 2], U, dv, duv, t_reach, tuple(events), settings)
+def _run_sampled(z, Z, U, t, dv, duv, K, c, q, switch, phi, m, s0, h, settings) -> PrimerResult:
+    """The digital controller (zero-order hold, one update every m steps of the grid t)."""
+    n = len(t) - 1
+    key = _sampled_matrix(K, c)
+    Phi, Gam = _propagator(key, 3, h)
+    u = 0.0
+    for i in range(n):
+        if i % m == 0:
+            delta = dv[i] + c * duv[i]
+            u = float(-K @ z[:2]) - (delta if switch == "eq" else q * _sw(z[2], switch, phi))
+        U[i] = u
+        z = Phi @ z + Gam @ np.array([u, dv[i], duv[i]])
+        Z[i + 1] = z
+    U[n] = U[n - 1]
+    sgn_changes = np.nonzero(np.diff(np.sign(Z[:, 2])))[0]
+    if switch == "sat":
+        inside = np.nonzero(np.abs(Z[:, 2]) <= phi)[0]
+        t_reach = float(t[inside[0]]) if inside.size else math.nan
+    else:
+        t_reach = 0.0 if s0 == 0 else (float(t[sgn_changes[0] + 1]) if sgn_changes.size else math.nan)
+    return PrimerResult(t, Z[:, 0], Z[:, 1], Z[:, 2], U, dv, duv, t_reach, (), settings)
 
-    # ------------------------------------------------ continuous time, events located in closed form
+
+def _run_continuous(z, Z, U, t, dv, duv, K, c, q, switch, phi, s0, h, events, settings) -> PrimerResult:
+    """Continuous-time control: each regime is linear, events (reaching, leaving, the layer) in closed form."""
+    n = len(t) - 1
     t_reach = math.nan
     if switch == "sat" and abs(s0) <= phi:
         t_reach = 0.0

@@ -927,7 +927,7 @@ def write_outputs(out_dir, results: Mapping[str, SimResult], rows: list[dict], f
 
 
 # ---------------------------------------------------------------------------
-# the transient of DOB+GSMC, the DOB without friction, the load's sign and units (chapter 04)
+# the transient of DOB+GSMC, the DOB without friction, the load's sign and units (the results chapter)
 # ---------------------------------------------------------------------------
 def sliding_band(result: SimResult) -> float:
     """Half-width 2·c·b_n·q·h of the band around s = 0 that counts as sliding in a fixed-step run.

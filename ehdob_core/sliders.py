@@ -238,11 +238,8 @@ _TAU_SERIES = series(TAU_MIN, 0.3, (1, 1.5, 2, 3, 5, 7))   # from the simulator'
 _MS = 1e3
 
 
-def _build() -> dict[str, SliderSpec]:
-    S = {}
-
-    def add(sp: SliderSpec):
-        S[sp.name] = sp
+def _controller_specs(add) -> None:
+    """The controllers' and the scenario's sliders: τ, q, LQR weights, φ, Ts, the reference, the window."""
 
     add(SliderSpec(
         name="tau", symbol="τ", unit="ms", kind="series", default=PAPER.tau, scale=_MS,
@@ -298,6 +295,10 @@ def _build() -> dict[str, SliderSpec]:
         name="t_final", symbol="window", unit="s", kind="linear", default=2.0, lo=0.5, hi=5.0, step=0.5,
         readout_format=".3", frames=(2.0,),
         meaning="simulated time", source="default: the 2-s window of the paper's Fig. 3"))
+
+
+def _pole_and_plant_specs(add) -> None:
+    """The pole-placement sliders of k and the actual plant's K_a, ω_h, ξ_h."""
     add(SliderSpec(
         name="pole_omega", symbol="pole pair ω_p", unit="rad/s", kind="series", default=30.0,
         values=series(1.0, 1000.0, (1, 1.5, 2, 3, 5, 7)), frames=(10.0, 30.0, 100.0),
@@ -324,6 +325,16 @@ def _build() -> dict[str, SliderSpec]:
         name="xi_h", symbol="actual ξ_h", unit="", kind="linear", default=PAPER.xi_h, lo=0.05, hi=1.0, step=0.01,
         readout_format=".3", frames=(PAPER.xi_h,),
         meaning="hydraulic damping ratio of the actual plant, Eq. (1)", source="default PAPER.xi_h (Sec. 4)"))
+
+
+def _build() -> dict[str, SliderSpec]:
+    S = {}
+
+    def add(sp: SliderSpec):
+        S[sp.name] = sp
+
+    _controller_specs(add)
+    _pole_and_plant_specs(add)
     return S
 
 
