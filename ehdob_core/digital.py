@@ -5,7 +5,8 @@ The digital controller itself, its sampled loop and their stability live in
 ``sigma_discretisation``, ``dob_discretisation``).  This module adds what
 only simulation can tell — :func:`simulate_sampled` with the pre-check off
 and divergence allowed, :func:`diverges`, a simulation-only search for the
-critical sample time, :func:`chattering_amplitude` — and keeps the short
+critical sample time, the largest oscillation friction still holds
+(:func:`largest_held_offset`), :func:`chattering_amplitude` — and keeps the short
 names the going-digital chapter uses, as thin aliases that call :mod:`ehdob_core.sampled`
 with ``method`` for ``discretisation`` and ``sigma_method`` for
 ``sigma_discretisation``:
@@ -26,7 +27,8 @@ from .results import SimResult
 from .simulate import simulate
 
 __all__ = ["METHODS", "sampled_controller", "sampled_loop", "spectral_radius", "critical_sample_time",
-           "simulate_sampled", "diverges", "critical_sample_time_by_simulation", "chattering_amplitude",
+           "simulate_sampled", "diverges", "critical_sample_time_by_simulation", "largest_held_offset",
+           "chattering_amplitude",
            "in_layer_spectral_radius", "critical_boundary_layer"]
 
 #: Discretisations accepted (those of :func:`control.sample_system` that give a causal controller).
@@ -138,6 +140,43 @@ def critical_sample_time_by_simulation(scheme: str, lo: float, hi: float, *, rto
         out = ends[log_ts] if log_ts in ends else diverges(scheme, float(np.exp(log_ts)), t_final, **kw)
         return 1.0 if out else -1.0
     return float(np.exp(scipy.optimize.bisect(sign, a, b, xtol=rtol)))
+
+
+def largest_held_offset(scheme: str, Ts: float, lo: float, hi: float, *, t_final: float = 2.0,
+                        params: PaperParams = PAPER, rtol: float = 0.02, **kw) -> float:
+    """The largest initial position error (deg) from which a loop sampled above its critical Ts does not blow up.
+
+    Above the critical sample time the linear loop is unstable, but Coulomb
+    friction (Eq. (2)) dissipates energy in proportion to the amplitude while
+    the instability gains it in proportion to its square: friction can hold
+    only small oscillations.  This finds that size by simulation, starting
+    from ``x0 = (offset, 0, 0)``: the run "holds" if it does not diverge within
+    ``t_final``.  Needs ``lo`` to hold and ``hi`` not to (ValueError
+    otherwise); :func:`scipy.optimize.bisect` on log offset (a yes/no outcome,
+    as in :func:`critical_sample_time_by_simulation`) to relative ``rtol``.
+    The offset returned holds (it lies at most about ``2 rtol`` below the boundary).
+    """
+    if not (0 < lo < hi):
+        raise ValueError(f"lo and hi must satisfy 0 < lo < hi (deg), got lo = {lo!r}, hi = {hi!r}")
+
+    def holds(x0: float) -> bool:
+        p = params.replace(x0=(float(x0), 0.0, 0.0))
+        return not diverges(scheme, Ts, t_final, params=p, **kw)
+
+    if not holds(lo):
+        raise ValueError(f"{scheme} at Ts = {Ts:g} s already diverges from an initial error lo = {lo:g} deg")
+    if holds(hi):
+        raise ValueError(f"{scheme} at Ts = {Ts:g} s still holds an initial error hi = {hi:g} deg: raise hi")
+    a, b = float(np.log(lo)), float(np.log(hi))
+    ends = {a: -1.0, b: 1.0}
+
+    def sign(log_x):        # +1: diverges
+        return ends[log_x] if log_x in ends else (-1.0 if holds(float(np.exp(log_x))) else 1.0)
+    # bisect's root is within rtol (in log) of the boundary: step to the side that holds
+    x = float(np.exp(scipy.optimize.bisect(sign, a, b, xtol=rtol) - rtol))
+    while not holds(x):
+        x *= float(np.exp(-rtol))
+    return x
 
 
 def chattering_amplitude(res: SimResult, t0: float | None = None, t1: float | None = None,

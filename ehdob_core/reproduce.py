@@ -312,6 +312,10 @@ class Table:
     def __str__(self):
         return self.markdown
 
+    def _repr_pretty_(self, p, cycle):
+        # text/plain is the Markdown too: no object address in a saved notebook (reproducible outputs)
+        p.text(self.markdown)
+
     def _repr_markdown_(self):
         return self.markdown
 

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import ehdob_core as eh
-from ehdob_core import checks, model, options, reproduce, sampled, tuning
+from ehdob_core import checks, kernel_free, model, options, reproduce, sampled, tuning
 from ehdob_core.options import DEFAULTS, OPTION_NAMES, SimOptions, UnknownKeywordError
 from ehdob_core.params import PAPER
 
@@ -126,6 +126,8 @@ KEYWORD_CALLS = {
     "digital.critical_sample_time": lambda **k: importlib.import_module("ehdob_core.digital").critical_sample_time("pid", **k),
     "digital.simulate_sampled": lambda **k: importlib.import_module("ehdob_core.digital").simulate_sampled("pid", 1e-3, 0.01, **k),
     "digital.diverges": lambda **k: importlib.import_module("ehdob_core.digital").diverges("pid", 1e-3, 0.01, **k),
+    "digital.largest_held_offset": lambda **k: importlib.import_module("ehdob_core.digital").largest_held_offset(
+        "pid", 1e-3, 0.5, 1.0, t_final=0.01, **k),
     "digital.critical_sample_time_by_simulation": lambda **k: importlib.import_module(
         "ehdob_core.digital").critical_sample_time_by_simulation("pid", 1e-3, 1e-2, t_final=0.01, **k),
     "digital.in_layer_spectral_radius": lambda **k: importlib.import_module(
@@ -135,6 +137,9 @@ KEYWORD_CALLS = {
     "dob.G_UY": lambda **k: eh.dob.G_UY(**k),
     "dob.G_DY": lambda **k: eh.dob.G_DY(**k),
     "frames.FrameSet.index_of": lambda **k: _fs().index_of(tau=0.01, **k),
+    "frames.TuningFrames": lambda **k: importlib.import_module("ehdob_core.frames").TuningFrames(
+        [kernel_free.Axis(name="tau", label="τ", values=(0.01,))],
+        [kernel_free.Frame(image=b"\x89PNG", alt="a frame")], **k),
     "frames.FrameSet.frame": lambda **k: _fs().frame(tau=0.01, **k),
     "model.controller_options": lambda **k: model.controller_options(**k),
     "model.controller_system": lambda **k: model.controller_system("pid", **k),

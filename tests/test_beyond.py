@@ -142,6 +142,24 @@ def test_simulated_critical_sample_time_matches_the_eigenvalues():
     assert -1e-3 <= Ts_sim / Tc - 1 < 0.01
 
 
+def test_friction_holds_only_a_small_oscillation_above_the_critical_sample_time():
+    # Coulomb dissipation ~ amplitude, the instability's gain ~ amplitude^2: a bounded offset is held,
+    # and doubling the friction roughly doubles it (the going-digital chapter's exercise 3)
+    Ts = 1.03 * eh.critical_sample_time("pid")
+    x1 = dg.largest_held_offset("pid", Ts, PAPER.x0[0], 200.0, t_final=20.0, rtol=0.05)
+    x2 = dg.largest_held_offset("pid", Ts, PAPER.x0[0], 200.0, t_final=20.0, rtol=0.05,
+                                params=PAPER.replace(M_f0=2 * PAPER.M_f0))
+    assert PAPER.x0[0] < x1 < x2 < 200.0
+    assert 1.4 < x2 / x1 < 2.6
+    held = dg.diverges("pid", Ts, 20.0, params=PAPER.replace(x0=(x1, 0.0, 0.0)))
+    too_big = dg.diverges("pid", Ts, 20.0, params=PAPER.replace(x0=(1.2 * x1, 0.0, 0.0)))
+    assert not held and too_big
+    with pytest.raises(ValueError, match="still holds"):
+        dg.largest_held_offset("pid", Ts, PAPER.x0[0], 1.01 * PAPER.x0[0], t_final=20.0)
+    with pytest.raises(ValueError, match="0 < lo < hi"):
+        dg.largest_held_offset("pid", Ts, 2.0, 1.0)
+
+
 def test_other_discretisations_and_their_validation():
     # the DOB's dynamics feed back: its discretisation moves the limit; sigma's cannot
     assert dg.critical_sample_time("pid+dob", "euler") != dg.critical_sample_time("pid+dob", "zoh")

@@ -177,7 +177,7 @@ API_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
                                                      "symbolic")),
     ("Simulator", ("simulate", "engines", "results", "checks", "errors", "model", "discretise", "sampled",
                    "kernels", "cache", "blas", "digital", "analysis", "montecarlo", "reproduce")),
-    ("Figures, sliders and dashboards", ("plotting", "frames", "kernel_free", "sliders", "explorers", "tuning",
+    ("Figures, sliders and dashboards", ("plotting", "diagrams", "frames", "kernel_free", "sliders", "explorers", "tuning",
                                          "widgets")),
     ("Teaching helpers", ("chapter", "primer", "selfcheck")),
 )
