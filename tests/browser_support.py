@@ -250,18 +250,46 @@ def load_page(driver, url: str, base_url: str, settle_timeout: float = 30.0) -> 
 
 
 def save_full_screenshot(driver, path: Path, max_height: int = 16000) -> Path:
-    """PNG of the whole page: the window is made as tall as the page, then restored.
+    """PNG of the whole page: the window is made as tall as the page (at most ``max_height``), then restored.
 
+    A page taller than ``max_height`` (Chromium cannot draw a taller window) is
+    captured in window-high slices, scrolling between them, and the slices are
+    stitched into one image, so the screenshot always shows the end of the page.
     (DevTools' captureBeyondViewport mis-renders the book theme's sticky layout.)
     """
+    import io
+
+    from PIL import Image
+
     size = driver.get_window_size()
-    height = driver.execute_script(
-        "return Math.max(document.documentElement.scrollHeight, document.body ? document.body.scrollHeight : 0);")
+    height = int(driver.execute_script(
+        "return Math.max(document.documentElement.scrollHeight, document.body ? document.body.scrollHeight : 0);"))
+    path.parent.mkdir(parents=True, exist_ok=True)
     try:
-        driver.set_window_size(size["width"], max(size["height"], min(int(height) + 200, max_height)))
+        driver.set_window_size(size["width"], max(size["height"], min(height + 200, max_height)))
         time.sleep(0.3)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        driver.save_screenshot(str(path))
+        if height + 200 <= max_height:
+            driver.save_screenshot(str(path))
+            return path
+        slices, y = [], 0
+        while y < height:
+            driver.execute_script("window.scrollTo(0, arguments[0]);", y)
+            time.sleep(0.3)
+            top = int(driver.execute_script("return Math.round(window.scrollY);"))
+            shot = Image.open(io.BytesIO(driver.get_screenshot_as_png()))
+            view_h = shot.height
+            keep = shot.crop((0, y - top, shot.width, min(view_h, height - top)))
+            slices.append(keep)
+            y = top + min(view_h, height - top)
+            if keep.height == 0:
+                break
+        page = Image.new("RGB", (slices[0].width, sum(s.height for s in slices)), "white")
+        offset = 0
+        for s in slices:
+            page.paste(s, (0, offset))
+            offset += s.height
+        page.save(path)
+        driver.execute_script("window.scrollTo(0, 0);")
     finally:
         driver.set_window_size(size["width"], size["height"])
     return path
