@@ -111,6 +111,14 @@ class DashboardView:
                    d="disturbance d (solid) and estimate d̂ (dashed)", s="switching function s, Eq. (9)")
     _YLABELS = dict(e="e (deg)", v="v (V)", d="d, d̂ (V)", s="s (deg)")
     _HINTS = dict(d="no DOB scheme shown", s="no GSMC scheme shown", e="nothing to show", v="nothing to show")
+    #: y-limit hysteresis: the limits stay while the data fill at least this share of them (a slider move
+    #: then reuses the cached background: a blit instead of a full draw, whose text costs most of an update)
+    KEEP_FILL = 0.3
+    #: headroom (share of the data's span) added when the data outgrow the limits
+    GROW_MARGIN = 0.25
+    #: rendered backgrounds kept (keyed by limits, window and shown schemes): moving a slider back and forth
+    #: finds its earlier background again
+    BACKGROUNDS = 8
 
     def __init__(self, figsize=(9.6, 6.4), dpi: int = 72, png_compress_level: int = 1, v_max: float = PAPER.v_max):
         fig = Figure(figsize=figsize, dpi=dpi)
@@ -148,6 +156,8 @@ class DashboardView:
         self._actuator_text = fig.text(0.99, 0.005, "", ha="right", va="bottom", fontsize=8, color=ACTUATOR_COLOR)
         self._dyn_texts = [self._warn_text, self._actuator_text, *self._empty_text.values()]
         self._bg = self._bg_key = None
+        self._bgs: OrderedDict = OrderedDict()
+        self._legend_for: tuple | None = None
         self.full_redraws = 0
 
     def _scheme_lines(self, sch) -> dict:
@@ -181,10 +191,10 @@ class DashboardView:
             plo, phi_ = ax.get_ylim()
             # hysteresis: keep the current limits while the data fill most of them,
             # so small slider moves reuse the cached background
-            if self._bg is not None and plo <= lo and hi <= phi_ and (hi - lo) >= 0.6 * (phi_ - plo):
+            if self._bg is not None and plo <= lo and hi <= phi_ and (hi - lo) >= self.KEEP_FILL * (phi_ - plo):
                 lo, hi = plo, phi_
             elif self._bg is not None and (lo < plo or hi > phi_):
-                lo, hi = nice_limits(data[key], margin=0.12)     # growing: leave headroom
+                lo, hi = nice_limits(data[key], margin=self.GROW_MARGIN)     # growing: leave headroom
             if ax.get_xlim() != (0.0, T):
                 ax.set_xlim(0.0, T)
             if (lo, hi) != (plo, phi_):
@@ -221,19 +231,19 @@ class DashboardView:
     def _render(self, bg_key, shown):
         canvas = self.fig.canvas
         dynamic = [ln for L in self.lines.values() for ln in L.values()] + self._dyn_texts
+        if (self._bg is None or self._bg_key != bg_key) and bg_key in self._bgs:
+            self._bgs.move_to_end(bg_key)
+            self._bg, self._bg_key = self._bgs[bg_key], bg_key
+            self._set_legend(shown)          # the figure's own state matches the restored picture
         if self._bg is None or self._bg_key != bg_key:
-            if self._legend is not None:
-                self._legend.remove()
-                self._legend = None
-            if shown:
-                self._legend = self.fig.legend([self._legend_handles[s] for s in shown],
-                                               [SCHEME_LABELS[s] for s in shown], loc="upper center",
-                                               bbox_to_anchor=(0.5, 1.0), ncol=len(shown), fontsize=9,
-                                               borderaxespad=0.2, frameon=False)
+            self._set_legend(shown)
             for a in dynamic:
                 a.set_visible(False)
             canvas.draw()
             self._bg, self._bg_key = canvas.copy_from_bbox(self.fig.bbox), bg_key
+            self._bgs[bg_key] = self._bg
+            while len(self._bgs) > self.BACKGROUNDS:
+                self._bgs.popitem(last=False)
             for a in dynamic:
                 a.set_visible(True)
             self.full_redraws += 1
@@ -243,11 +253,25 @@ class DashboardView:
             if not isinstance(a, Text) or a.get_text():
                 self.fig.draw_artist(a)
 
+    def _set_legend(self, shown) -> None:
+        if self._legend is not None and self._legend_for == tuple(shown):
+            return
+        if self._legend is not None:
+            self._legend.remove()
+            self._legend = None
+        if shown:
+            self._legend = self.fig.legend([self._legend_handles[s] for s in shown],
+                                           [SCHEME_LABELS[s] for s in shown], loc="upper center",
+                                           bbox_to_anchor=(0.5, 1.0), ncol=len(shown), fontsize=9,
+                                           borderaxespad=0.2, frameon=False)
+        self._legend_for = tuple(shown)
+
     def book_png(self, dpi: float = 110) -> bytes:
         """The current figure fully drawn at ``dpi`` (for a static page: sharper than the live 72 dpi)."""
         buf = io.BytesIO()
         self.fig.savefig(buf, format="png", dpi=dpi)
         self._bg = self._bg_key = None           # savefig redrew the canvas: the next update draws in full
+        self._bgs.clear()
         return buf.getvalue()
 
     def _png(self) -> bytes:
