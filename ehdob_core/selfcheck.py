@@ -147,12 +147,15 @@ class Question:
         return float(self.rel_tol) * abs(self.expected)
 
     def tolerance_text(self) -> str:
-        """How the page states the tolerance, e.g. ``"±2 % (±0.0024 ms)"``."""
-        unit = "" if self.unit in ("", "1") else f" {self.unit}"
-        absolute = f"±{format_number(self.tolerance, 2)}{unit}"
+        """How the page states the tolerance, e.g. ``"±2 %"`` or ``"±0.05 deg"``.
+
+        A relative tolerance is stated as a percentage only: its absolute size
+        (2 % of the expected value) would give the answer away.
+        """
         if self.rel_tol is not None:
-            return f"±{100 * self.rel_tol:g} % ({absolute})"
-        return absolute
+            return f"±{100 * self.rel_tol:g} %"
+        unit = "" if self.unit in ("", "1") else f" {self.unit}"
+        return f"±{format_number(self.tolerance, 2)}{unit}"
 
     def answer_text(self) -> str:
         return self.answer.replace("{value}", format_number(self.expected, self.digits))
@@ -216,10 +219,15 @@ def _lqr_q1() -> float:
     return float(_paper().k[0]) ** 2
 
 
+#: The self-check of the results chapter asks about a tau the chapter does not print (its tables give the
+#: paper's tau): 5 ms.
+RMS_CHECK_TAU = 5e-3
+
+
 def _rms_pid_dob() -> float:
     from .simulate import simulate
 
-    return float(simulate("pid+dob", 2.0).rms(0.0, 2.0))
+    return float(simulate("pid+dob", 2.0, params=_paper().replace(tau=RMS_CHECK_TAU)).rms(0.0, 2.0))
 
 
 def _critical_sample_time_ms() -> float:
@@ -228,11 +236,14 @@ def _critical_sample_time_ms() -> float:
     return 1e3 * critical_sample_time("dob+gsmc")
 
 
-def _unstable_pole_half_omega_h() -> float:
+#: The robustness chapter prints the eigenvalue at half the paper's omega_h; its self-check asks about 40 rad/s.
+UNSTABLE_CHECK_OMEGA_H = 40.0
+
+
+def _unstable_pole_low_omega_h() -> float:
     from .simulate import closed_loop_poles
 
-    P = _paper()
-    lam = closed_loop_poles("pid+dob", P.replace(omega_h=0.5 * P.omega_h))
+    lam = closed_loop_poles("pid+dob", _paper().replace(omega_h=UNSTABLE_CHECK_OMEGA_H))
     return float(lam.real.max())
 
 
@@ -245,11 +256,15 @@ def _triple_pole_k1(w0: float = 100.0) -> float:
     return float(np.asarray(ct.acker(A, b.reshape(3, 1), [-w0] * 3)).ravel()[0])
 
 
-def _phi_equal_tau() -> float:
+#: The chattering chapter prints the width phi_tau for T_phi = tau; its self-check asks for T_phi = 1 ms.
+LAYER_CHECK_T = 1e-3
+
+
+def _phi_for_layer_time_constant() -> float:
     from .gsmc import check_theorem1
 
     P = _paper()
-    return check_theorem1(P).cb * P.q * P.tau
+    return check_theorem1(P).cb * P.q * LAYER_CHECK_T
 
 
 def _omega_f_limit_gsmc() -> float:
@@ -291,7 +306,7 @@ _LIST = [
     Question(
         "ch01-friction-drift", "01",
         prompt=r"Without any controller, a constant Coulomb friction torque $M_{f0}$ acts on the plant as the "
-               r"input disturbance $d = -M_{f0}/K_t$. At what steady speed does the angle drift, in deg/s?",
+               r"input disturbance $d = -M_{f0}/K_t$. How fast (the magnitude of the steady speed) does the angle drift, in deg/s?",
         unit="deg/s", compute=_friction_drift_speed, rel_tol=0.02,
         hint=r"A constant input $u$ makes Eq. (1) turn at the speed $K_a u$ (the velocity gain).",
         answer=r"$K_a M_{f0}/K_t$ = {value} deg/s (in magnitude; against the motion).",
@@ -340,11 +355,14 @@ _LIST = [
     ),
     Question(
         "ch04-rms-pid-dob", "04",
-        prompt=r"Simulate the paper's scenario (Sec. 4) with PID + DOB for 2 s: what is the RMS of the "
-               r"tracking error $e = y_d - y$ over $0 \le t \le 2$ s, in deg?",
+        prompt=r"Simulate the paper's scenario (Sec. 4) with PID + DOB for 2 s, but with a faster Q-filter, "
+               r"$\tau$ = 5 ms instead of the paper's 15 ms: what is the RMS of the tracking error "
+               r"$e = y_d - y$ over $0 \le t \le 2$ s, in deg?",
         unit="deg", compute=_rms_pid_dob, rel_tol=0.03,
-        hint=r"`eh.simulate(\"pid+dob\", 2.0).rms(0, 2)`; by hand: $\sqrt{\frac1N\sum e_i^2}$ over the samples.",
-        answer=r"{value} deg.",
+        hint=r"`eh.simulate(\"pid+dob\", 2.0, params=PAPER.replace(tau=0.005)).rms(0, 2)`; by hand: "
+             r"$\sqrt{\frac1N\sum e_i^2}$ over the samples.",
+        answer=r"{value} deg, a little more than with the paper's $\tau$ (the chapter's table): a faster "
+               r"Q-filter does not by itself mean a smaller tracking error.",
         why_tolerance="3 %: another integrator or sampling of e gives the same to well below 1 %",
     ),
     Question(
@@ -369,10 +387,10 @@ _LIST = [
     ),
     Question(
         "ch07-unstable-pole", "07",
-        prompt=r"Halve the actual hydraulic frequency ($\omega_h$ = 47.5 rad/s). The PID + DOB loop becomes "
-               r"unstable: what is the largest real part of its closed-loop eigenvalues, in 1/s?",
-        unit="1/s", compute=_unstable_pole_half_omega_h, rel_tol=0.02,
-        hint=r"`eh.closed_loop_poles(\"pid+dob\", PAPER.replace(omega_h=47.5))`, or the roots of "
+        prompt=r"Lower the actual hydraulic frequency to $\omega_h$ = 40 rad/s (the paper's: 95 rad/s). The "
+               r"PID + DOB loop is unstable: what is the largest real part of its closed-loop eigenvalues, in 1/s?",
+        unit="1/s", compute=_unstable_pole_low_omega_h, rel_tol=0.02,
+        hint=r"`eh.closed_loop_poles(\"pid+dob\", PAPER.replace(omega_h=40.0))`, or the roots of "
              r"$1 + CG_p + Q\Delta = 0$.",
         answer=r"{value} 1/s > 0: unstable, although the PID alone is stable on this plant.",
         why_tolerance="2 %: three-digit root",
@@ -390,12 +408,12 @@ _LIST = [
     Question(
         "ch09-phi-equal-tau", "09",
         prompt=r"Inside the boundary layer, $s$ obeys a first-order lag with time constant "
-               r"$T_\varphi = \varphi/(\mathbf c\mathbf b_n q)$. For which width $\varphi$ does $T_\varphi$ "
-               r"equal the DOB's $\tau$ (paper's $\mathbf c$, $q$, $\tau$)?",
-        unit="deg", compute=_phi_equal_tau, rel_tol=0.02,
+               r"$T_\varphi = \varphi/(\mathbf c\mathbf b_n q)$. For which width $\varphi$ is $T_\varphi$ "
+               r"= 1 ms (paper's $\mathbf c$ and $q$), in deg (the unit of $s$)?",
+        unit="deg", compute=_phi_for_layer_time_constant, rel_tol=0.02,
         hint=r"$\mathbf c\mathbf b_n$ is the product of the switching-function weights with the input "
-             r"column of Eq. (8); then $\varphi = \mathbf c\mathbf b_n q\tau$.",
-        answer=r"$\varphi = \mathbf c\mathbf b_n q\tau$ = {value}.",
+             r"column of Eq. (8); then $\varphi = \mathbf c\mathbf b_n q\,T_\varphi$.",
+        answer=r"$\varphi = \mathbf c\mathbf b_n q\,T_\varphi$ = {value} deg.",
         why_tolerance="2 %: arithmetic",
     ),
     Question(

@@ -106,11 +106,11 @@ def _max_re_root_pid_dob(p):
     return np.roots(char).real.max()
 
 
-def _rms_by_ivp(scheme, t_final=2.0):
+def _rms_by_ivp(scheme, t_final=2.0, params=PAPER):
     from ivp_reference import ivp_simulate
 
     t = np.linspace(0.0, t_final, 20001)
-    t_ivp, y = ivp_simulate(scheme, PAPER, t)
+    t_ivp, y = ivp_simulate(scheme, params, t)
     e = PAPER.amplitude * np.sin(2 * np.pi * PAPER.frequency * t_ivp) - y
     return float(np.sqrt(np.mean(e**2)))
 
@@ -166,12 +166,12 @@ INDEPENDENT = {
     "ch02-small-gain": lambda: _small_gain(PAPER),
     "ch03-slow-time-constant": _slow_time_constant,
     "ch03-lqr-q1": None,     # checked the other way round below: the weight gives back the paper's k1
-    "ch04-rms-pid-dob": lambda: _rms_by_ivp("pid+dob"),
+    "ch04-rms-pid-dob": lambda: _rms_by_ivp("pid+dob", params=PAPER.replace(tau=S.RMS_CHECK_TAU)),
     "ch05-small-gain-mismatch": lambda: _small_gain(PAPER.replace(omega_h=50.0)),
     "ch06-critical-sample-time": lambda: 1e3 * brentq(lambda T: _sampled_gsmc_radius(T) - 1, 1e-5, 1e-3, xtol=1e-12),
-    "ch07-unstable-pole": lambda: _max_re_root_pid_dob(PAPER.replace(omega_h=0.5 * PAPER.omega_h)),
+    "ch07-unstable-pole": lambda: _max_re_root_pid_dob(PAPER.replace(omega_h=S.UNSTABLE_CHECK_OMEGA_H)),
     "ch08-triple-pole-k1": lambda: 100.0**3 / (PAPER.K_an * PAPER.omega_hn**2),
-    "ch09-phi-equal-tau": lambda: PAPER.c[2] * PAPER.K_an * PAPER.omega_hn**2 * PAPER.q * PAPER.tau,
+    "ch09-phi-equal-tau": lambda: PAPER.c[2] * PAPER.K_an * PAPER.omega_hn**2 * PAPER.q * S.LAYER_CHECK_T,
     "ch10-omega-f-limit": lambda: 10 ** brentq(lambda lw: _max_re_root_gsmc_filter(10**lw), 2.0, 5.0, xtol=1e-10),
     "primer-reaching-time": _primer_reaching_time_by_ivp,
 }
@@ -326,3 +326,14 @@ def pages_with_selfchecks(book_html_dir) -> dict[str, list[str]]:
     for qid, (doc, _, _) in _boxes(book_html_dir).items():
         out.setdefault(doc, []).append(qid)
     return out
+
+
+def test_the_results_chapter_check_is_not_the_printed_number_and_its_answer_holds():
+    # the chapter's tables print PID+DOB at the paper's tau; the self-check asks at 5 ms, and its answer
+    # says that this is a little worse
+    import ehdob_core as eh
+
+    paper_tau = eh.simulate("pid+dob", 2.0).rms(0.0, 2.0)
+    q = S.get("ch04-rms-pid-dob")
+    assert S.RMS_CHECK_TAU != PAPER.tau
+    assert paper_tau < q.expected < 1.1 * paper_tau
