@@ -52,8 +52,14 @@ GROUP_TITLES = {  # presentation only: the groups themselves come from ehdob_cor
 }
 
 
+#: Fields whose name is a word, and the symbol the chapters write for them (y_d = A sin(2 pi f t)).
+WORD_SYMBOLS = {"amplitude": "A", "frequency": "f"}
+
+
 def symbol_latex(name: str) -> str:
     """LaTeX of a parameter's field name, derived (not typed): ``omega_hn`` -> ``\\omega_{hn}``."""
+    if name in WORD_SYMBOLS:
+        return WORD_SYMBOLS[name]
     m = re.fullmatch(r"([A-Za-z]+?)(\d*)(?:_(\w+))?", name)
     if not m:
         return r"\mathtt{" + name.replace("_", r"\_") + "}"
