@@ -586,12 +586,15 @@ def frame_slider_html(pngs: list[bytes], labels: list[str], *, caption: str, axi
 
 
 def boundary_layer_slider(layer: dict, *, q: float, D: float, c: float, t_from: float = 6.0,
-                          initial: int | None = None) -> str:
+                          initial: int | None = None, bundle: bool = False):
     """The primer's kernel-free slider: one precomputed frame per boundary-layer width φ.
 
     ``layer`` maps φ to the :class:`PrimerResult` of a run with ``switch="sat"``;
     each frame shows the position (with the bound :math:`\\varphi D/(qc)`) and the
-    control after ``t_from``.  Returns the HTML of :func:`frame_slider_html`.
+    control after ``t_from``.  Returns the HTML of :func:`frame_slider_html`; with
+    ``bundle=True`` a MIME bundle for ``display(..., raw=True)`` instead: that HTML
+    plus the initial frame as ``image/png`` (for outputs without HTML, the PDF, and
+    so that the figure cell counts as drawn), like ``kernel_free`` sliders.
     Drawn on :class:`matplotlib.figure.Figure` objects (no pyplot state is touched).
     """
     from matplotlib.figure import Figure
@@ -614,16 +617,20 @@ def boundary_layer_slider(layer: dict, *, q: float, D: float, c: float, t_from: 
         a2.set_ylim(-1.6 * q, 0.6 * q)
         a2.set_title("control u")
         for a in (a1, a2):
-            a.set_xlabel("t")
+            a.set_xlabel("t [s]")
             a.grid(True, alpha=0.3)
         fig.tight_layout()
         pngs.append(figure_png(fig))
         labels.append(f"φ = {phi:g}: x₁ → {r.x1[-1]:.4f}, bound φD/(qc) = {bound:.4f}")
-    return frame_slider_html(
+    initial = len(phis) // 2 if initial is None else initial
+    html = frame_slider_html(
         pngs, labels, caption="Boundary-layer width φ (precomputed frames, no kernel needed)",
-        axis_label="φ", value_labels=[f"{p:g}" for p in phis],
-        initial=len(phis) // 2 if initial is None else initial,
+        axis_label="φ", value_labels=[f"{p:g}" for p in phis], initial=initial,
         alts=[f"Position and control of the sampled boundary-layer controller for width φ = {p:g}" for p in phis])
+    if not bundle:
+        return html
+    return {"text/html": html, "image/png": base64.b64encode(pngs[initial]).decode("ascii"),
+            "text/plain": f"<boundary-layer slider: {len(phis)} frames, φ = {phis[initial]:g} shown>"}
 
 
 def figure_png(fig, dpi: int = 80) -> bytes:

@@ -203,3 +203,14 @@ def test_boundary_layer_slider_has_one_frame_per_width():
              for phi in (0.05, 0.2)}
     html = P.boundary_layer_slider(layer, q=1.0, D=0.5, c=1.0, t_from=1.0)
     assert 'data-ehdob-frames="2"' in html and html.count("data:image/png;base64,") == 2 + 1   # + the first shown
+
+
+def test_boundary_layer_slider_bundle_carries_the_initial_frame_as_an_image():
+    import base64
+    layer = {phi: P.simulate((1.0, 0.0), switch="sat", phi=phi, Ts=0.01, h=0.0025, d=0.5, t_final=2.0)
+             for phi in (0.05, 0.2)}
+    html = P.boundary_layer_slider(layer, q=1.0, D=0.5, c=1.0, t_from=1.0, initial=1)
+    b = P.boundary_layer_slider(layer, q=1.0, D=0.5, c=1.0, t_from=1.0, initial=1, bundle=True)
+    assert set(b) == {"text/html", "image/png", "text/plain"} and b["text/html"] == html
+    png = base64.b64decode(b["image/png"])
+    assert png.startswith(b"\x89PNG") and b["image/png"] in html      # the frame the slider shows first
