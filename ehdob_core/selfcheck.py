@@ -185,14 +185,25 @@ def _paper():
     return PAPER
 
 
+#: The plant chapter prints the paper's numbers; its self-checks ask about other ones (K_a, M_f0 below).
+CHECK_K_A = 20.0        # deg/(s V), instead of the paper's 18.5
+CHECK_M_F0 = 1.2        # N m, instead of the paper's 3
+#: The DOB chapter prints the small-gain number at the paper's tau; its self-check asks at 40 ms.
+CHECK_TAU_SMALL_GAIN = 0.04
+#: The GSMC chapter prints the slow pair of the paper's k; its self-check halves k3 ...
+CHECK_K3_FACTOR = 0.5
+#: ... and asks for the LQR weight q1 of another k1 (V/deg).
+CHECK_K1 = 0.5
+
+
 def _model_error_dc_percent() -> float:
     P = _paper()
-    return 100.0 * (P.K_a / P.K_an - 1.0)
+    return 100.0 * (CHECK_K_A / P.K_an - 1.0)
 
 
 def _friction_drift_speed() -> float:
     P = _paper()
-    return P.K_a * P.M_f0 / P.K_t
+    return P.K_a * CHECK_M_F0 / P.K_t
 
 
 def _q_bandwidth() -> float:
@@ -211,12 +222,13 @@ def _small_gain(**changes) -> float:
 def _slow_time_constant() -> float:
     from .gsmc import closed_loop_matrix
 
-    eig = np.linalg.eigvals(closed_loop_matrix(_paper()))
+    P = _paper()
+    eig = np.linalg.eigvals(closed_loop_matrix(P.replace(k=(P.k[0], P.k[1], CHECK_K3_FACTOR * P.k[2]))))
     return float(-1.0 / eig[np.argmin(np.abs(eig.real))].real)
 
 
 def _lqr_q1() -> float:
-    return float(_paper().k[0]) ** 2
+    return CHECK_K1 ** 2
 
 
 #: The self-check of the results chapter asks about a tau the chapter does not print (its tables give the
@@ -295,7 +307,8 @@ def _primer_reaching_time() -> float:
 _LIST = [
     Question(
         "ch01-model-error-dc", "01",
-        prompt=r"The nominal model $G_n$ of Eq. (6) and the actual plant $G_p$ of Eq. (1) differ. "
+        prompt=r"The nominal model $G_n$ of Eq. (6) and the actual plant $G_p$ of Eq. (1) differ. Suppose the "
+               r"actual valve gain were $K_a$ = 20 deg/(s·V) instead of the paper's 18.5, all else as in the paper. "
                r"What is the model error at low frequency, $\Delta(0) = G_p(0)/G_n(0) - 1$ "
                r"(both have the integrator; compare $sG_p$ and $sG_n$ at $s = 0$), in per cent?",
         unit="%", compute=_model_error_dc_percent, rel_tol=0.02,
@@ -306,7 +319,8 @@ _LIST = [
     Question(
         "ch01-friction-drift", "01",
         prompt=r"Without any controller, a constant Coulomb friction torque $M_{f0}$ acts on the plant as the "
-               r"input disturbance $d = -M_{f0}/K_t$. How fast (the magnitude of the steady speed) does the angle drift, in deg/s?",
+               r"input disturbance $d = -M_{f0}/K_t$. For a lighter friction, $M_{f0}$ = 1.2 N·m (the paper's: 3 N·m), "
+               r"how fast (the magnitude of the steady speed) does the angle drift, in deg/s?",
         unit="deg/s", compute=_friction_drift_speed, rel_tol=0.02,
         hint=r"A constant input $u$ makes Eq. (1) turn at the speed $K_a u$ (the velocity gain).",
         answer=r"$K_a M_{f0}/K_t$ = {value} deg/s (in magnitude; against the motion).",
@@ -325,8 +339,8 @@ _LIST = [
     Question(
         "ch02-small-gain", "02",
         prompt=r"Evaluate the small-gain number of the DOB's inner loop, $\|Q\Delta\|_\infty$, "
-               r"for the paper's plant and $\tau$. (It must be below 1 for robust stability.)",
-        unit="1", compute=_small_gain, rel_tol=0.02,
+               r"for the paper's plant with a slower Q-filter, $\tau$ = 40 ms. (It must be below 1 for robust stability.)",
+        unit="1", compute=lambda: _small_gain(tau=CHECK_TAU_SMALL_GAIN), rel_tol=0.02,
         hint=r"Evaluate $|Q(j\omega)\,(G_p(j\omega)/G_n(j\omega) - 1)|$ on a dense logarithmic grid "
              r"around $\omega_h$ and take the maximum (`dob.small_gain_margin`).",
         answer=r"$\|Q\Delta\|_\infty$ = {value}, far below 1.",
@@ -335,21 +349,22 @@ _LIST = [
     Question(
         "ch03-slow-time-constant", "03",
         prompt=r"The sliding motion obeys $\dot{\mathbf x}_e = (\mathbf A_n - \mathbf b_n\mathbf k)\mathbf x_e$, "
-               r"Eq. (18). With the paper's $\mathbf k$, what is the time constant $-1/\mathrm{Re}\,\lambda$ of its "
-               r"slowest eigenvalues, in s?",
+               r"Eq. (18). Halve the paper's $k_3$ (keep $k_1$, $k_2$): what is the time constant "
+               r"$-1/\mathrm{Re}\,\lambda$ of the slowest eigenvalue, in s?",
         unit="s", compute=_slow_time_constant, rel_tol=0.02,
         hint=r"Build $\mathbf A_n - \mathbf b_n\mathbf k$ (`gsmc.closed_loop_matrix`), take the eigenvalues, "
              r"and use the pair closest to the imaginary axis.",
-        answer=r"{value} s: a slow, lightly damped pair, next to a very fast real pole.",
+        answer=r"{value} s: the paper's slow pair (damping ratio 0.78) splits into two real poles, the slower "
+               r"one a little faster than the pair's 0.72 s; the very fast real pole halves.",
         why_tolerance="2 %: three-digit eigenvalues",
     ),
     Question(
         "ch03-lqr-q1", "03",
-        prompt=r"With $R = 1$ the Riccati equation gives $k_1 = \sqrt{q_1}$. Which weight $q_1$ reproduces "
-               r"the paper's printed $k_1$?",
+        prompt=r"With $R = 1$ the Riccati equation gives $k_1 = \sqrt{q_1}$. Which weight $q_1$ gives "
+               r"$k_1$ = 0.5 V/deg (the paper's: 0.3162)?",
         unit="1", compute=_lqr_q1, rel_tol=0.01,
-        hint=r"Square the paper's $k_1$.",
-        answer=r"$q_1 = k_1^2$ = {value}, i.e. the round weight 0.1.",
+        hint=r"Square $k_1$.",
+        answer=r"$q_1 = k_1^2$ = {value} (the paper's $k_1$ = 0.3162 comes from the round weight 0.1).",
         why_tolerance="1 %: k1 is printed to four digits",
         digits=4,
     ),
