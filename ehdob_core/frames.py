@@ -348,7 +348,7 @@ def _render_all(fs: FrameSet, *, dpi, figsize, colors, v_max):
                          label=SCHEME_LABELS[fs.compare] if fs.compare else "")
     (l_e,) = ax_e.plot([], [], color=col, lw=1.2, label=SCHEME_LABELS[fs.scheme])
     (l_v,) = ax_v.plot([], [], color=col, lw=0.8)
-    ax_e.set_title("tracking error e = y_d − y", fontsize=9, y=1.0)
+    ax_e.set_title(r"tracking error $e = y_d - y$", fontsize=9, y=1.0)
     ax_v.set_title(f"controller output v ({SCHEME_LABELS[fs.scheme]})", fontsize=9, y=1.0)
     ax_e.set_ylabel("e (deg)", fontsize=8.5)
     ax_v.set_ylabel("v (V)", fontsize=8.5)

@@ -893,7 +893,7 @@ def figure4(data, zoom=None) -> Figure:
         axr.set_ylim(lo - pad, hi + pad)
     axes[-1, 0].set_xlabel("t [s]")
     axes[-1, 1].set_xlabel("t [s]")
-    fig.suptitle("Figure 4 (rebuilt): DOB+GSMC controller output v = u − d̂ (Eq. (19))")
+    fig.suptitle(r"Figure 4 (rebuilt): DOB+GSMC controller output $v = u - \hat d$ (Eq. (19))")
     return fig
 
 

@@ -242,10 +242,16 @@ def _rms_pid_dob() -> float:
     return float(simulate("pid+dob", 2.0, params=_paper().replace(tau=RMS_CHECK_TAU)).rms(0.0, 2.0))
 
 
+def _half_k3():
+    """The paper's parameters with k3 halved (the going-digital and measuring chapters print the paper's k)."""
+    P = _paper()
+    return P.replace(k=(P.k[0], P.k[1], CHECK_K3_FACTOR * P.k[2]))
+
+
 def _critical_sample_time_ms() -> float:
     from .simulate import critical_sample_time
 
-    return 1e3 * critical_sample_time("dob+gsmc")
+    return 1e3 * critical_sample_time("dob+gsmc", _half_k3())
 
 
 #: The robustness chapter prints the eigenvalue at half the paper's omega_h; its self-check asks about 40 rad/s.
@@ -284,7 +290,7 @@ def _omega_f_limit_gsmc() -> float:
     from .simulate import closed_loop_poles
 
     def max_re(log_w):
-        lam = closed_loop_poles("gsmc", _paper(), measurement="differentiator", omega_f=float(10 ** log_w))
+        lam = closed_loop_poles("gsmc", _half_k3(), measurement="differentiator", omega_f=float(10 ** log_w))
         return float(lam.real.max())
 
     # the measuring chapter: unstable at 100 rad/s, stable at 1e5 rad/s, one crossing in between
@@ -392,12 +398,14 @@ _LIST = [
     ),
     Question(
         "ch06-critical-sample-time", "06",
-        prompt=r"What is the critical sample time $T_c$ of the digital DOB + GSMC loop (zero-order hold), "
-               r"the longest $T_s$ with a spectral radius below 1, in ms?",
+        prompt=r"Halve the paper's $k_3$ (keep $k_1$, $k_2$). What is then the critical sample time $T_c$ of "
+               r"the digital DOB + GSMC loop (zero-order hold), the longest $T_s$ with a spectral radius below 1, "
+               r"in ms?",
         unit="ms", compute=_critical_sample_time_ms, rel_tol=0.02,
-        hint=r"The fast pole of the GSMC chapter sets it: bisect on the spectral radius of the sampled loop "
-             r"(`eh.critical_sample_time`), or estimate it from $|\lambda_{fast}|\,T_c \approx 2$.",
-        answer=r"$T_c$ = {value} ms: only a very fast sample rate keeps the sampled GSMC stable.",
+        hint=r"The fast pole sets it: bisect on the spectral radius of the sampled loop "
+             r"(`eh.critical_sample_time(\"dob+gsmc\", p)` with `p = PAPER.replace(k=...)`), or estimate it "
+             r"from $T_c \approx 2/(K_a\omega_h^2 k_3)$.",
+        answer=r"$T_c$ = {value} ms, about twice the paper's: $T_c$ scales like $1/k_3$.",
         why_tolerance="2 %: the bisection tolerance is 1e-4; a reader's estimate from the fast pole is not accepted",
     ),
     Question(
@@ -434,13 +442,14 @@ _LIST = [
     Question(
         "ch10-omega-f-limit", "10",
         prompt=r"The GSMC gets $\dot y$ and $\ddot y$ from the state-variable filter "
-               r"$F(s) = \omega_f^3/(s + \omega_f)^3$. Above which bandwidth $\omega_f^*$ is the loop "
-               r"(switching frozen, no DOB) stable, in rad/s?",
+               r"$F(s) = \omega_f^3/(s + \omega_f)^3$. With the paper's $k_3$ halved (keep $k_1$, $k_2$), above "
+               r"which bandwidth $\omega_f^*$ is the loop (switching frozen, no DOB) stable, in rad/s?",
         unit="rad/s", compute=_omega_f_limit_gsmc, rel_tol=0.03,
         hint=r"Bisect on the sign of the largest real part of the closed-loop eigenvalues "
              r"(`eh.closed_loop_poles(\"gsmc\", measurement=\"differentiator\", omega_f=...)`) between "
              r"100 and $10^5$ rad/s; the rule $\omega_f^* \approx \frac98\omega_c$ lands within 2 %.",
-        answer=r"$\omega_f^*$ = {value} rad/s.",
+        answer=r"$\omega_f^*$ = {value} rad/s: a smaller $k_3$ means a slower fast pole, which a slower filter "
+               r"can follow.",
         why_tolerance="3 %: the 9/8 rule of thumb of the chapter is accepted",
     ),
     Question(

@@ -107,9 +107,10 @@ class DashboardView:
     ``full_redraws`` counts the full renders (the rest are blits).
     """
 
-    _TITLES = dict(e="tracking error e = y_d − y", v="controller output v",
-                   d="disturbance d (solid) and estimate d̂ (dashed)", s="switching function s, Eq. (9)")
-    _YLABELS = dict(e="e (deg)", v="v (V)", d="d, d̂ (V)", s="s (deg)")
+    # mathtext, not combining characters: the figure font draws "d̂" as a plain d
+    _TITLES = dict(e=r"tracking error $e = y_d - y$", v=r"controller output $v$",
+                   d=r"disturbance $d$ (solid) and estimate $\hat d$ (dashed)", s=r"switching function $s$, Eq. (9)")
+    _YLABELS = dict(e=r"$e$ (deg)", v=r"$v$ (V)", d=r"$d$, $\hat d$ (V)", s="s (deg)")
     _HINTS = dict(d="no DOB scheme shown", s="no GSMC scheme shown", e="nothing to show", v="nothing to show")
     #: y-limit hysteresis: the limits stay while the data fill at least this share of them (a slider move
     #: then reuses the cached background: a blit instead of a full draw, whose text costs most of an update)

@@ -160,6 +160,8 @@ def _friction_drift_by_simulation():
     return float(np.gradient(y, t)[-1])
 
 
+_HALF_K3 = PAPER.replace(k=(PAPER.k[0], PAPER.k[1], S.CHECK_K3_FACTOR * PAPER.k[2]))
+
 INDEPENDENT = {
     "ch01-model-error-dc": lambda: 100 * (_hyd(S.CHECK_K_A, *PAPER.plant[1:], 1e-7j) / _hyd(*PAPER.nominal, 1e-7j)
                                            - 1).real,
@@ -170,11 +172,13 @@ INDEPENDENT = {
     "ch03-lqr-q1": None,     # checked the other way round below: the weight gives back the paper's k1
     "ch04-rms-pid-dob": lambda: _rms_by_ivp("pid+dob", params=PAPER.replace(tau=S.RMS_CHECK_TAU)),
     "ch05-small-gain-mismatch": lambda: _small_gain(PAPER.replace(omega_h=50.0)),
-    "ch06-critical-sample-time": lambda: 1e3 * brentq(lambda T: _sampled_gsmc_radius(T) - 1, 1e-5, 1e-3, xtol=1e-12),
+    "ch06-critical-sample-time": lambda: 1e3 * brentq(lambda T: _sampled_gsmc_radius(T, _HALF_K3) - 1, 1e-5, 1e-3,
+                                                      xtol=1e-12),
     "ch07-unstable-pole": lambda: _max_re_root_pid_dob(PAPER.replace(omega_h=S.UNSTABLE_CHECK_OMEGA_H)),
     "ch08-triple-pole-k1": lambda: 100.0**3 / (PAPER.K_an * PAPER.omega_hn**2),
     "ch09-phi-equal-tau": lambda: PAPER.c[2] * PAPER.K_an * PAPER.omega_hn**2 * PAPER.q * S.LAYER_CHECK_T,
-    "ch10-omega-f-limit": lambda: 10 ** brentq(lambda lw: _max_re_root_gsmc_filter(10**lw), 2.0, 5.0, xtol=1e-10),
+    "ch10-omega-f-limit": lambda: 10 ** brentq(lambda lw: _max_re_root_gsmc_filter(10**lw, _HALF_K3), 2.0, 5.0,
+                                               xtol=1e-10),
     "primer-reaching-time": _primer_reaching_time_by_ivp,
 }
 #: relative agreement required (far inside each question's own tolerance)
