@@ -31,5 +31,5 @@ def test_built_primer_shows_evaluated_numbers(book_html_dir):
     prose = re.sub(r"(?s)<div class=\"cell_input.*?</div>\s*</div>", "", page)   # without the code cells
     prose = re.sub(r"<[^>]+>", "", prose)
     assert "{eval}" not in prose
-    m = re.search(r"arrives after (\d+\.\d\d) \(exactly the bound (\d+\.\d\d)\)", prose)
+    m = re.search(r"arrives after (\d+\.\d\d) s \(exactly the bound, (\d+\.\d\d) s\)", prose)
     assert m and m.group(1) == m.group(2), "the primer's reaching-time numbers are not in the built page"

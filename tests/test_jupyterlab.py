@@ -170,9 +170,9 @@ def test_primer_runs_in_jupyterlab_and_shows_its_numbers(lab, artifacts_dir):
     assert not errors, errors
     joined = "\n".join(texts)
     # numbers formatted into string variables by the code are shown by {eval}, without quotes
-    reach = re.search(r"arrives after (\S+) \(exactly the bound (\S+)\)", joined)
+    reach = re.search(r"arrives after (\S+) s \(exactly the bound, (\S+) s\)", joined)
     assert reach, "the reaching-time sentence did not render its numbers"
-    assert re.fullmatch(r"\d+\.\d\d", reach.group(1)) and reach.group(1) == reach.group(2).rstrip(")")
+    assert re.fullmatch(r"\d+\.\d\d", reach.group(1)) and reach.group(1) == reach.group(2)
     assert "_txt" not in joined, "an {eval} expression was shown by name, not by value"
 
 
