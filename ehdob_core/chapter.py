@@ -31,7 +31,7 @@ import numpy as np
 
 from . import schemes
 
-__all__ = ["setup", "in_kernel", "BOOK_RC", "fmt_complex", "fmt_poles", "show_terms"]
+__all__ = ["setup", "in_kernel", "BOOK_RC", "fmt_complex", "fmt_poles", "fmt_sci", "fmt_us", "show_terms"]
 
 #: Matplotlib settings of every figure in the book.
 BOOK_RC = {
@@ -143,6 +143,23 @@ def _fmt_real(x: float, digits: int) -> str:
     else:
         s = f"{ax:.{digits - 1}e}"
     return ("−" if x < 0 else "") + s
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def fmt_sci(x: float, digits: int = 1) -> str:
+    """A number in scientific notation for the text: ``9.2 × 10⁻⁶``, not Python's ``9.2e-06``.
+
+    ``digits`` decimals of the mantissa; a negative number gets a true minus sign.
+    """
+    m, e = f"{abs(float(x)):.{digits}e}".split("e")
+    return ("−" if x < 0 else "") + f"{m} × 10{str(int(e)).translate(_SUPERSCRIPT)}"
+
+
+def fmt_us(t: float) -> str:
+    """A time in seconds written in microseconds for the text: ``50 µs``, not ``5e-05 s``."""
+    return f"{1e6 * float(t):.3g} µs"
 
 
 def show_terms(lhs: str, expr, per_line: int = 2):

@@ -373,13 +373,12 @@ def simulate(x0=(1.0, 0.0), *, c: float = 1.0, q: float = 1.0, d=0.0, d_u=0.0, s
     s0 = float(c * x0[0] + x0[1]) if surface == "linear" else 0.0
     z = np.array([x0[0], x0[1], s0])
     Z[0] = z
-    events: list = []
     settings = dict(x0=tuple(x0), c=c, q=q, switch=switch, phi=phi, surface=surface, k=tuple(K), Ts=Ts,
                     t_final=t_final, h=h)
 
     if m is not None:
         return _run_sampled(z, Z, U, t, dv, duv, K, c, q, switch, phi, m, s0, h, settings)
-    return _run_continuous(z, Z, U, t, dv, duv, K, c, q, switch, phi, s0, h, events, settings)
+    return _run_continuous(z, Z, U, t, dv, duv, K, c, q, switch, phi, s0, h, settings)
 
 
 def _check_args(x0, c, q, switch, phi, surface, k, Ts, t_final, h):
@@ -437,9 +436,10 @@ def _run_sampled(z, Z, U, t, dv, duv, K, c, q, switch, phi, m, s0, h, settings) 
     return PrimerResult(t, Z[:, 0], Z[:, 1], Z[:, 2], U, dv, duv, t_reach, (), settings)
 
 
-def _run_continuous(z, Z, U, t, dv, duv, K, c, q, switch, phi, s0, h, events, settings) -> PrimerResult:
+def _run_continuous(z, Z, U, t, dv, duv, K, c, q, switch, phi, s0, h, settings) -> PrimerResult:
     """Continuous-time control: each regime is linear, events (reaching, leaving, the layer) in closed form."""
     n = len(t) - 1
+    events: list = []
     t_reach = math.nan
     if switch == "sat" and abs(s0) <= phi:
         t_reach = 0.0

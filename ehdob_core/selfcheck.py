@@ -219,11 +219,16 @@ def _small_gain(**changes) -> float:
     return small_gain_margin(_paper().replace(**changes) if changes else _paper())
 
 
+def _half_k3():
+    """The paper's parameters with k3 halved (the GSMC, going-digital and measuring chapters print the paper's k)."""
+    P = _paper()
+    return P.replace(k=(P.k[0], P.k[1], CHECK_K3_FACTOR * P.k[2]))
+
+
 def _slow_time_constant() -> float:
     from .gsmc import closed_loop_matrix
 
-    P = _paper()
-    eig = np.linalg.eigvals(closed_loop_matrix(P.replace(k=(P.k[0], P.k[1], CHECK_K3_FACTOR * P.k[2]))))
+    eig = np.linalg.eigvals(closed_loop_matrix(_half_k3()))
     return float(-1.0 / eig[np.argmin(np.abs(eig.real))].real)
 
 
@@ -240,12 +245,6 @@ def _rms_pid_dob() -> float:
     from .simulate import simulate
 
     return float(simulate("pid+dob", 2.0, params=_paper().replace(tau=RMS_CHECK_TAU)).rms(0.0, 2.0))
-
-
-def _half_k3():
-    """The paper's parameters with k3 halved (the going-digital and measuring chapters print the paper's k)."""
-    P = _paper()
-    return P.replace(k=(P.k[0], P.k[1], CHECK_K3_FACTOR * P.k[2]))
 
 
 def _critical_sample_time_ms() -> float:

@@ -23,7 +23,7 @@ import time
 from collections import defaultdict
 
 import browser_support as bs
-from reader_view import BAD_ALT
+from reader_view import BAD_ALT, load_problems
 
 AXE = bs.ROOT / "book" / "_vendor" / "axe" / "axe.min.js"
 THEMES = ("light", "dark")
@@ -95,25 +95,9 @@ def _slider_problems(driver) -> list[str]:
     return problems
 
 
-
 def offline_problems(rep: bs.PageReport) -> list[str]:
-    out = []
-    if rep.foreign_requests:
-        out.append(f"network requests (blocked): {rep.foreign_requests}")
-    if rep.failed_requests:
-        out.append(f"failed requests: {rep.failed_requests}")
-    if rep.console_errors:
-        out.append(f"console errors: {rep.console_errors}")
-    if rep.math_unrendered or (rep.math_elements and not rep.mjx_containers):
-        out.append(f"{rep.math_unrendered} of {rep.math_elements} math elements not typeset")
-    if rep.raw_tex:
-        out.append(f"raw TeX: {rep.raw_tex}")
-    if rep.broken_images:
-        out.append(f"images missing or empty: {rep.broken_images}")
-    if rep.widgets_rendered != rep.widget_views:
-        out.append(f"only {rep.widgets_rendered} of {rep.widget_views} widgets rendered")
-    return out
-
+    """What a page opened offline did wrong: the reader view's load checks (requests, console, MathJax, images, widgets)."""
+    return load_problems(rep)
 
 
 def visit_book(driver, html_dir, artifacts_dir, pages=None) -> dict:

@@ -206,13 +206,13 @@ def test_initial_value_matches_floats_to_rounding():
     assert ax.index(np.float64(0.5)) == 1
 
 
-def test_live_jupyter_shows_a_note_not_the_frames(monkeypatch):
+def test_live_jupyter_shows_a_note_not_the_frames(monkeypatch, tmp_path):
     axes, frames = grid2()
     monkeypatch.delenv("EHDOB_KERNEL_FREE", raising=False)
     monkeypatch.delenv("JPY_SESSION_NAME", raising=False)
     block = kf.KernelFreeSlider(axes, frames)
     assert block._repr_html_() == block.html and "data-ehdob-frames" in block.html
-    monkeypatch.setenv("JPY_SESSION_NAME", "/tmp/x/02.ipynb")        # what a Jupyter server sets
+    monkeypatch.setenv("JPY_SESSION_NAME", str(tmp_path / "02.ipynb"))   # what a Jupyter server sets
     note = block._repr_html_()
     assert "data-ehdob-frames" not in note and len(note) < 400
     monkeypatch.setenv("EHDOB_KERNEL_FREE", "always")
