@@ -258,7 +258,10 @@ def test_one_cache_policy_read_only_arrays_and_clear_caches():
 
 # --------------------------------------------------------------------------- the source itself
 def _sources():
-    return {f.stem: f.read_text(encoding="utf-8") for f in sorted(PACKAGE.glob("*.py")) if f.stem in MODULES}
+    """Source of every module checked here: MODULES, and every module of the figures subpackage."""
+    src = {f.stem: f.read_text(encoding="utf-8") for f in sorted(PACKAGE.glob("*.py")) if f.stem in MODULES}
+    src.update({f"figures.{f.stem}": f.read_text(encoding="utf-8") for f in sorted(PACKAGE.glob("figures/*.py"))})
+    return src
 
 
 def test_no_scheme_is_identified_by_a_substring_of_its_name():

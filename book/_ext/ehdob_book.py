@@ -186,14 +186,19 @@ API_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Figures, sliders and dashboards", ("plotting", "diagrams", "frames", "kernel_free", "sliders", "explorers", "tuning",
                                          "widgets")),
     ("Teaching helpers", ("chapter", "primer", "selfcheck")),
+    ("The book's figures, one module per chapter", ("figures", "figures.*")),
 )
 API_OTHER = "Other modules"
 
 
 def public_modules(pkg_name: str = "ehdob_core") -> list[str]:
-    """Short names of the public modules of a package (``pkgutil``; ``_private`` and ``__main__`` excluded)."""
+    """Short names of the public modules of a package and of its subpackages (``figures.digital``).
+
+    Found with ``pkgutil``; ``_private`` modules and ``__main__`` are excluded.
+    """
     pkg = importlib.import_module(pkg_name)
-    return sorted(m.name for m in pkgutil.iter_modules(pkg.__path__) if not m.name.startswith("_"))
+    names = [m.name for m in pkgutil.walk_packages(pkg.__path__, onerror=lambda name: None)]
+    return sorted(n for n in names if not any(part.startswith("_") for part in n.split(".")))
 
 
 def api_module_order(pkg_name: str = "ehdob_core") -> list[tuple[str, list[str]]]:
@@ -205,7 +210,9 @@ def api_module_order(pkg_name: str = "ehdob_core") -> list[tuple[str, list[str]]
     present = public_modules(pkg_name)
     order, placed = [], set()
     for title, names in API_GROUPS:
-        mods = [n for n in names if n in present and n not in placed]
+        # "figures.*": every module of the subpackage, in alphabetical order
+        mods = [m for n in names for m in ([p for p in present if p.startswith(n[:-1])] if n.endswith(".*")
+                                          else [n] if n in present else []) if m not in placed]
         placed.update(mods)
         if mods:
             order.append((title, mods))
