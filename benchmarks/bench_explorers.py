@@ -30,6 +30,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import json
 import os
@@ -75,6 +76,55 @@ def walk(name: str, n: int, start=None) -> list:
             visited.add(j)
         i = j
     return out
+
+
+def drag_walk(name: str, n: int, start=None, share: float = 0.3) -> list:
+    """n positions of slider ``name`` as mouse drags reach them: each ``share`` of the range from the last.
+
+    The browser test drags a handle by 30 % of the track; a jump that far
+    usually changes an axis limit, so these moves measure the updates that
+    redraw a figure's background (the keyboard's neighbours mostly blit).
+    """
+    pos = list(sliders.spec(name).positions())
+    start = sliders.spec(name).default if start is None else start
+    i0 = min(range(len(pos)), key=lambda i: abs(pos[i] - start) if pos[i] is not None else 1e9)
+    step = max(1, int(round(share * (len(pos) - 1))))
+    out, visited, i, k = [], {i0}, i0, 0
+    while len(out) < n and len(visited) < len(pos):
+        j = i + step if i + step < len(pos) else i - step          # there and back, a little further each time
+        j = min(max(j + (k % 3) - 1, 0), len(pos) - 1)
+        while j in visited and len(visited) < len(pos):
+            j = (j + 1) % len(pos)
+        out.append(pos[j])
+        visited.add(j)
+        i, k = j, k + 1
+    return out
+
+
+class PlainDraws:
+    """Context: redraws as before the text stamps and partial redraws (the "before" of the drag rows).
+
+    Every new background is a plain full ``canvas.draw()`` (every text laid out and
+    rasterised again, all four axes of the dashboard drawn).  Not reproduced: the
+    explorers' old title line of numbers drawn into every PNG (now HTML above the
+    image) and the old decimation to 1,500-2,000 points per trace (now 800; the
+    "before" objects are built with the old values).
+    """
+
+    OLD_MAX_POINTS = {"DobTauExplorer": None, "GsmcExplorer": 1500, "TuningDashboard": 2000}
+
+    def __enter__(self):
+        from ehdob_core import plotting, widgets
+
+        self._orig = plotting.TextStamps.full_draw, widgets.DashboardView._redraw_changed_axes
+        plotting.TextStamps.full_draw = lambda stamps, artists, key=None: stamps.canvas.draw()
+        widgets.DashboardView._redraw_changed_axes = lambda view, bg_key: False
+        return self
+
+    def __exit__(self, *exc):
+        from ehdob_core import plotting, widgets
+
+        plotting.TextStamps.full_draw, widgets.DashboardView._redraw_changed_axes = self._orig
 
 
 def timed(fn, values) -> list[float]:
@@ -231,6 +281,32 @@ def bench(n: int, before: bool) -> dict:
             dash.update(q=PAPER.q + 0.01 * (c + 1))               # not timed: a q never used, so no cache hit
             k_times += timed(lambda v: dash.update(k_preset=v), presets)
         rows["chapter05-dashboard-k"] = dict(after=k_times[:n])
+    rows.update(bench_drags(n))
+    return rows
+
+
+def bench_drags(n: int) -> dict:
+    """Mouse-drag moves (:func:`drag_walk`): as now ("after") and with the plain redraws of :class:`PlainDraws`
+    ("before"), side by side.
+
+    Each variant gets new explorers, so neither reuses the other's backgrounds.
+    """
+    from ehdob_core.widgets import TuningDashboard
+
+    cases = {"chapter02-tau": (explorers.DobTauExplorer, "tau"), "chapter03-k": (explorers.GsmcExplorer, "lqr_q1"),
+             "chapter03-q": (explorers.GsmcExplorer, "q"), "chapter05-dashboard-q": (TuningDashboard, "q"),
+             "chapter05-dashboard-tau": (TuningDashboard, "tau")}
+    rows = {}
+    for kind, (make, name) in cases.items():
+        values, r = drag_walk(name, n), {}
+        for variant in ("after", "before"):
+            mp = PlainDraws.OLD_MAX_POINTS[make.__name__] if variant == "before" else None
+            obj = make(max_points=mp) if mp else make()
+            with (PlainDraws() if variant == "before" else contextlib.nullcontext()):
+                obj.update()
+                r[variant] = timed(lambda v: obj.update(**{name: v}), values)
+            r[f"full_redraws_{variant}"] = obj.full_redraws - 1
+        rows[kind + " (drag)"] = r
     return rows
 
 

@@ -112,6 +112,7 @@ class Explorer:
         self._bg_key = None
         self._backgrounds: OrderedDict = OrderedDict()     # limits -> background (a few, LRU)
         self.full_redraws = 0
+        self._stamps = plotting.TextStamps(self.fig.canvas)
         self.png = b""
         self.last = None
         self._ui = None
@@ -180,7 +181,7 @@ class Explorer:
         else:                                        # new limits: one full draw of the static part
             for a in self.dynamic:
                 a.set_visible(False)
-            canvas.draw()
+            self._stamps.full_draw(self._static_texts())     # titles and legends from their kept pixels
             self._bg = canvas.copy_from_bbox(self.fig.bbox)
             self._bg_key = key
             self._backgrounds[key] = self._bg
@@ -191,6 +192,15 @@ class Explorer:
             self.full_redraws += 1
         for a in self.dynamic:
             self.fig.draw_artist(a)
+
+    def _static_texts(self) -> list:
+        """Texts that never change: titles, axis labels, legend labels (:class:`ehdob_core.plotting.TextStamps`).
+
+        The legends' frames (opaque) and handles are drawn as usual: only their
+        labels, on the frame's white, are stamped.
+        """
+        out = [t for a in self.fig.axes for t in (a.title, a.xaxis.label, a.yaxis.label) if t.get_text()]
+        return out + [t for a in self.fig.axes if a.get_legend() is not None for t in a.get_legend().get_texts()]
 
     def _rgb(self) -> PIL.Image.Image:
         canvas = self.fig.canvas
@@ -229,7 +239,9 @@ class Explorer:
             if self.caption:
                 parts.append(W.HTML(f'<div style="font-size:85%;color:#555">{self.caption}</div>'))
             self._controls = controls
-            self._ui = W.VBox(parts + [self._image, self._readout])
+            # the readout (the numbers of this setting) above the figure, where a title would be: it is
+            # HTML, not text drawn into the PNG (drawing its glyphs was most of an update's cost)
+            self._ui = W.VBox(parts + [self._readout, self._image])
             self.update()
         return self._ui
 
@@ -334,7 +346,7 @@ class DobTauExplorer(Explorer):
     #: the frequency grid: 200 points per decade up to 100/τ at the smallest τ of the slider
     W_MIN = 1e-1
 
-    def __init__(self, params: PaperParams = PAPER, *, dpi: float = 80, figsize=(11.0, 4.2), **values):
+    def __init__(self, params: PaperParams = PAPER, *, dpi: float = 80, figsize=(11.0, 3.8), **values):
         self.params = params
         tau_min = sliders.spec("tau").values[0]
         self.w = np.logspace(math.log10(self.W_MIN), math.log10(self._w_max(tau_min)),
@@ -353,7 +365,7 @@ class DobTauExplorer(Explorer):
 
     def _build(self, fig):
         a0, a1 = fig.subplots(1, 2)
-        fig.subplots_adjust(left=0.075, right=0.985, top=0.83, bottom=0.14, wspace=0.22)
+        fig.subplots_adjust(left=0.075, right=0.985, top=0.905, bottom=0.155, wspace=0.22)
         col = "C0"
         # Fixed label and title positions and no minor ticks: matplotlib's automatic
         # placement measures every tick label, and the ~150 minor ticks of two log
@@ -379,11 +391,10 @@ class DobTauExplorer(Explorer):
         (self.l_omq,) = a0.plot([], [], "--", color=col, lw=1.8, label="|1 − Q|")
         (self.l_gdy,) = a1.plot([], [], color=col, lw=1.8, label="G_DY with the DOB")
         self.v_tau = [a.axvline(1.0, color=col, lw=0.8, ls=":") for a in (a0, a1)]
-        a0.legend(handles=[self.l_q, self.l_omq], fontsize=8, loc="lower left")
-        a1.legend(fontsize=8, loc="upper right")
-        self.suptitle = fig.text(0.5, 0.985, "", ha="center", va="top", fontsize=11)
+        a0.legend(handles=[self.l_q, self.l_omq], fontsize=8, loc="lower left", framealpha=1)
+        a1.legend(fontsize=8, loc="upper right", framealpha=1)
         self.axes = (a0, a1)
-        self.dynamic = [self.l_q, self.l_omq, self.l_gdy, *self.v_tau, self.suptitle]
+        self.dynamic = [self.l_q, self.l_omq, self.l_gdy, *self.v_tau]
 
     def _compute(self, tau) -> dict:
         tau = float(tau)
@@ -419,7 +430,6 @@ class DobTauExplorer(Explorer):
         self.l_gdy.set_data(w, np.abs(r["g_dy"]))
         for v in self.v_tau:
             v.set_xdata([1 / r["tau"]] * 2)
-        self.suptitle.set_text(r["text"])
         for a in self.axes:
             if a.get_xlim() != (self.W_MIN, r["w_max"]):
                 a.set_xlim(self.W_MIN, r["w_max"])
@@ -447,6 +457,9 @@ class GsmcExplorer(Explorer):
         Simulated window, s.
     cache_size : int
         Simulations remembered.
+    max_points : int
+        Points per plotted trace after min/max decimation (400 pairs: more than
+        the ~360 pixel columns of an axes).
     """
 
     controls = ("lqr_q1", "q")
@@ -456,7 +469,7 @@ class GsmcExplorer(Explorer):
     title = "DOB+GSMC: the LQR weight q₁ (hence k) and the switching gain q (move the sliders)"
 
     def __init__(self, params: PaperParams = PAPER, *, t_final: float = 2.0, dpi: float = 80,
-                 figsize=(11.0, 3.9), cache_size: int = 64, max_points: int = 1500, **values):
+                 figsize=(11.0, 3.48), cache_size: int = 64, max_points: int = 800, **values):
         self.params = params
         self.t_final = float(t_final)
         self.cache_size = int(cache_size)
@@ -471,7 +484,7 @@ class GsmcExplorer(Explorer):
 
     def _build(self, fig):
         a0, a1 = fig.subplots(1, 2)
-        fig.subplots_adjust(left=0.07, right=0.985, top=0.8, bottom=0.14, wspace=0.22)
+        fig.subplots_adjust(left=0.07, right=0.985, top=0.897, bottom=0.157, wspace=0.22)
         col = schemes.REGISTRY[self.scheme].color if self.scheme in schemes.REGISTRY else "C0"
         for a in (a0, a1):
             a.grid(True, alpha=0.3)
@@ -488,12 +501,11 @@ class GsmcExplorer(Explorer):
         (self.l_pred,) = a0.plot([], [], "--", color="0.25", lw=1.3, label="prediction, Eq. (18)")
         (self.l_e,) = a0.plot([], [], color=col, lw=0.9, label="simulation, paper's scenario")
         (self.l_v,) = a1.plot([], [], color=col, lw=0.6)
-        a0.legend(fontsize=8, loc="upper right")
+        a0.legend(fontsize=8, loc="upper right", framealpha=1)
         self.msg = a0.text(0.5, 0.5, "", transform=a0.transAxes, ha="center", va="center", color="#b00000",
                            fontsize=9, bbox=dict(facecolor="white", edgecolor="#b00000"))
-        self.suptitle = fig.text(0.5, 0.985, "", ha="center", va="top", fontsize=10.5)
         self.axes = (a0, a1)
-        self.dynamic = [self.l_pred, self.l_e, self.l_v, self.suptitle, self.msg]
+        self.dynamic = [self.l_pred, self.l_e, self.l_v, self.msg]
 
     # ---------------------------------------------------------------- numbers
     def gain(self, q1: float) -> dict:
@@ -583,7 +595,6 @@ class GsmcExplorer(Explorer):
             self.l_v.set_data([], [])
             self.msg.set_text("simulation not shown:\n" + r["problem"][:160])
         self.msg.set_visible(bool(self.msg.get_text()))
-        self.suptitle.set_text(r["text"])
         if self._fixed_limits is not None:
             lim_e, lim_v = self._fixed_limits[r["lqr_q1"]]
         else:
@@ -599,7 +610,7 @@ class GsmcExplorer(Explorer):
 
     def _render(self, result):
         # an empty text would still be drawn by draw_artist: keep it out of the dynamic set
-        self.dynamic = [self.l_pred, self.l_e, self.l_v, self.suptitle] + ([self.msg] if result.get("problem") else [])
+        self.dynamic = [self.l_pred, self.l_e, self.l_v] + ([self.msg] if result.get("problem") else [])
         super()._render(result)
 
     def _prepare_frames(self, axes):

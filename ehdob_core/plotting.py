@@ -16,7 +16,7 @@ from matplotlib.ticker import MaxNLocator
 from . import schemes
 
 __all__ = ["SCHEME_LABELS", "SCHEME_COLORS", "ACTUATOR_COLOR", "label", "color", "style", "decimate_minmax",
-           "nice_limits"]
+           "nice_limits", "TextStamps"]
 
 #: Printed name of every scheme (from the registry).
 SCHEME_LABELS: dict[str, str] = {name: s.label for name, s in schemes.REGISTRY.items()}
@@ -79,3 +79,82 @@ def nice_limits(arrays, nbins: int = 5, margin: float = 0.02) -> tuple[float, fl
         lo, hi = lo - margin * span, hi + margin * span
     ticks = MaxNLocator(nbins=nbins).tick_values(lo, hi)
     return float(min(ticks[0], lo)), float(max(ticks[-1], hi))
+
+
+class TextStamps:
+    """Pixels of texts that never change, rasterised once and stamped onto every later full draw.
+
+    A live figure blits its lines onto a cached background; when an axis
+    limit changes, the background must be drawn again, and most of a full
+    matplotlib draw is spent laying out and rasterising the glyphs of texts
+    that did not change at all (titles, legends: 60-70 % of a full draw of the
+    chapters' explorers, measured).  ``TextStamps`` keeps the pixels of such
+    texts: :meth:`full_draw` draws the canvas with them hidden and copies the
+    kept pixels back, so a new background costs the ticks and the grid only.
+
+    The texts must not move, and what lies behind them must not change with
+    the axis limits (the figure's background above the axes, an opaque
+    legend frame); the first :meth:`full_draw` keeps their pixels.  ``key``
+    names a variant of the static texts (e.g. which schemes a legend lists):
+    each key keeps its own pixels.  One guard: should a tick label of the new
+    limits reach into a kept text (a long label next to an axis label), that
+    draw is done again the plain way, so the picture is never wrong.
+
+    Parameters
+    ----------
+    canvas : FigureCanvasAgg
+        The figure's canvas.
+    """
+
+    def __init__(self, canvas):
+        self.canvas = canvas
+        self._kept: dict = {}
+
+    def full_draw(self, artists, key=None) -> None:
+        """``canvas.draw()``; ``artists`` drawn from their kept pixels after the first time (per ``key``)."""
+        artists = [a for a in artists if a is not None and a.get_visible()]
+        size = self.canvas.get_width_height(physical=True)
+        kept = self._kept.get((key, size))
+        if kept is None or len(kept[0]) != len(artists):
+            self.canvas.draw()
+            renderer = self.canvas.get_renderer()
+            fig_box = self.canvas.figure.bbox
+            regions = []
+            for a in artists:
+                box = a.get_window_extent(renderer).padded(1)      # the glyphs' antialiased edge
+                box = type(box).intersection(box, fig_box)
+                if box is not None:
+                    regions.append((box, self.canvas.copy_from_bbox(box)))
+            # tick labels already inside a kept box (kept with it): harmless while they stay as they are
+            self._kept[(key, size)] = (regions, self._tick_labels_in([b for b, _ in regions]))
+            return
+        regions, touching = kept
+        for a in artists:
+            a.set_visible(False)
+        try:
+            self.canvas.draw()
+        finally:
+            for a in artists:
+                a.set_visible(True)
+        if not self._tick_labels_in([b for b, _ in regions]) <= touching:
+            self.canvas.draw()                   # a new tick label under a kept text: draw everything
+            return
+        for _, region in regions:
+            self.canvas.restore_region(region)
+
+    def _tick_labels_in(self, boxes) -> set:
+        """(text, rounded extent) of every drawn tick label that overlaps one of ``boxes`` (display pixels)."""
+        renderer = self.canvas.get_renderer()
+        found = set()
+        for ax in self.canvas.figure.axes:
+            for lab in (*ax.get_xticklabels(), *ax.get_yticklabels()):
+                if not (lab.get_visible() and lab.get_text()):
+                    continue
+                e = lab.get_window_extent(renderer)
+                if any(e.overlaps(b) for b in boxes):
+                    found.add((lab.get_text(), tuple(np.round(e.bounds, 3))))
+        return found
+
+    def clear(self) -> None:
+        """Forget the kept pixels (after the figure's layout, size or static texts changed)."""
+        self._kept.clear()

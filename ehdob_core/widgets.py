@@ -69,13 +69,14 @@ import PIL.Image
 from matplotlib.figure import Figure
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
 from matplotlib.text import Text
-from matplotlib.transforms import blended_transform_factory
+from matplotlib.transforms import Bbox, IdentityTransform, blended_transform_factory
 
 from . import kernel_free, schemes, sliders
 from .options import check_keywords
 from .params import PAPER, PaperParams
-from .plotting import ACTUATOR_COLOR, SCHEME_COLORS, SCHEME_LABELS, decimate_minmax, nice_limits
+from .plotting import ACTUATOR_COLOR, SCHEME_COLORS, SCHEME_LABELS, decimate_minmax, TextStamps, nice_limits
 from .simulate import DEFAULT_H, SCHEMES, simulate, single_blas_thread
 from .tuning import (DASHBOARD_H, DEFAULT_SETTINGS, K_PRESETS, UNSTABLE_K, format_pole, invalid_setting,
                      poles_from_settings, relevant_params, resolve_k, run_metrics, safety_problems,
@@ -104,7 +105,9 @@ class DashboardView:
 
     ``lines[scheme][signal]`` are the :class:`~matplotlib.lines.Line2D` of
     each scheme; :meth:`draw` updates them and returns the PNG bytes;
-    ``full_redraws`` counts the full renders (the rest are blits).
+    ``full_redraws`` counts the full renders, ``partial_redraws`` the
+    backgrounds made by drawing again only the axes whose limits changed (the
+    rest are blits).
     """
 
     # mathtext, not combining characters: the figure font draws "d̂" as a plain d
@@ -159,7 +162,10 @@ class DashboardView:
         self._bg = self._bg_key = None
         self._bgs: OrderedDict = OrderedDict()
         self._legend_for: tuple | None = None
+        self._stamps = TextStamps(fig.canvas)
+        self._ax_boxes = None             # each axes' area (tight bbox) in the current background
         self.full_redraws = 0
+        self.partial_redraws = 0          # backgrounds made by drawing only the axes whose limits changed
 
     def _scheme_lines(self, sch) -> dict:
         col, info = SCHEME_COLORS[sch], schemes.get(sch)
@@ -234,25 +240,73 @@ class DashboardView:
         dynamic = [ln for L in self.lines.values() for ln in L.values()] + self._dyn_texts
         if (self._bg is None or self._bg_key != bg_key) and bg_key in self._bgs:
             self._bgs.move_to_end(bg_key)
-            self._bg, self._bg_key = self._bgs[bg_key], bg_key
+            (self._bg, boxes), self._bg_key = self._bgs[bg_key], bg_key
+            self._ax_boxes = dict(boxes)
             self._set_legend(shown)          # the figure's own state matches the restored picture
         if self._bg is None or self._bg_key != bg_key:
-            self._set_legend(shown)
             for a in dynamic:
                 a.set_visible(False)
-            canvas.draw()
+            try:
+                if not self._redraw_changed_axes(bg_key):
+                    self._full_draw(shown)
+            finally:
+                for a in dynamic:
+                    a.set_visible(True)
             self._bg, self._bg_key = canvas.copy_from_bbox(self.fig.bbox), bg_key
-            self._bgs[bg_key] = self._bg
+            self._bgs[bg_key] = (self._bg, dict(self._ax_boxes))
             while len(self._bgs) > self.BACKGROUNDS:
                 self._bgs.popitem(last=False)
-            for a in dynamic:
-                a.set_visible(True)
-            self.full_redraws += 1
         else:
             canvas.restore_region(self._bg)
         for a in dynamic:
             if not isinstance(a, Text) or a.get_text():
                 self.fig.draw_artist(a)
+
+    def _full_draw(self, shown) -> None:
+        self._set_legend(shown)
+        # titles, axis labels (mathtext) and the legend's labels from their kept pixels: they never move
+        static = [t for ax in self.axes.values() for t in (ax.title, ax.xaxis.label, ax.yaxis.label)
+                  if t.get_text()] + (self._legend.get_texts() if self._legend else [])
+        self._stamps.full_draw(static, key=tuple(shown))
+        renderer = self.fig.canvas.get_renderer()
+        self._ax_boxes = {key: ax.get_tightbbox(renderer) for key, ax in self.axes.items()}
+        self.full_redraws += 1
+
+    def _redraw_changed_axes(self, bg_key) -> bool:
+        """Same window and schemes, new y-limits on some axes: draw only those axes again, on the background.
+
+        A slider move usually changes one axis (the switching function's, most
+        often): erasing that axes' area and drawing it alone costs about a
+        quarter of a full draw.  Returns False (a full draw is needed) when the
+        window or the schemes changed, when every axis changed, or when an
+        axes' old or new area would touch another axes or the legend.
+        """
+        old = self._bg_key
+        if self._bg is None or old is None or old[1:] != bg_key[1:] or self._ax_boxes is None:
+            return False
+        changed = [key for key, lo, ln in zip(self.axes, old[0], bg_key[0]) if lo != ln]
+        if not changed or len(changed) == len(self.axes):
+            return False
+        renderer = self.fig.canvas.get_renderer()
+        new_boxes = {key: self.axes[key].get_tightbbox(renderer) for key in changed}
+        areas = {key: Bbox.union([self._ax_boxes[key], new_boxes[key]]).padded(2) for key in changed}
+        others = [self._ax_boxes[k] for k in self.axes if k not in changed]
+        if self._legend is not None:
+            others.append(self._legend.get_window_extent(renderer))
+        if any(a.overlaps(o) for a in areas.values() for o in others) or \
+                any(a.overlaps(b) for k, a in areas.items() for m, b in areas.items() if k < m):
+            return False
+        self.fig.canvas.restore_region(self._bg)
+        for key in changed:
+            a = areas[key]
+            eraser = Rectangle((a.x0, a.y0), a.width, a.height, transform=IdentityTransform(),
+                               facecolor=self.fig.get_facecolor(), edgecolor="none", antialiased=False)
+            eraser.set_figure(self.fig)
+            eraser.draw(renderer)
+            self.fig.draw_artist(self.axes[key])
+        self._ax_boxes.update(new_boxes)
+        self.partial_redraws += 1
+        return True
 
     def _set_legend(self, shown) -> None:
         if self._legend is not None and self._legend_for == tuple(shown):
@@ -273,6 +327,8 @@ class DashboardView:
         self.fig.savefig(buf, format="png", dpi=dpi)
         self._bg = self._bg_key = None           # savefig redrew the canvas: the next update draws in full
         self._bgs.clear()
+        self._stamps.clear()
+        self._ax_boxes = None
         return buf.getvalue()
 
     def _png(self) -> bytes:
@@ -436,7 +492,9 @@ class TuningDashboard:
         Base parameters (default the paper's); the settings override τ, q, k,
         the reference and the actual plant.
     max_points : int
-        Points per plotted line after min/max decimation.
+        Points per plotted line after min/max decimation (default 800: 400
+        min/max pairs, more than the ~300 pixel columns of an axes at 72 dpi
+        and ~450 at the static page's 110 dpi, so a chattering band stays a band).
     figsize, dpi :
         Size of the rendered figure (inches, dots per inch).
     cache_size : int
@@ -461,7 +519,7 @@ class TuningDashboard:
     status_html = staticmethod(status_html)
     metrics_html = staticmethod(metrics_html)
 
-    def __init__(self, params: PaperParams = PAPER, *, max_points: int = 2000, figsize=(9.6, 6.4),
+    def __init__(self, params: PaperParams = PAPER, *, max_points: int = 800, figsize=(9.6, 6.4),
                  dpi: int = 72, cache_size: int = 64, png_compress_level: int = 1, **settings):
         check_keywords("TuningDashboard()", settings, DEFAULT_SETTINGS, "setting")
         self.params = params
@@ -479,6 +537,8 @@ class TuningDashboard:
     fig = property(lambda self: self.view.fig, doc="The matplotlib figure (Agg canvas).")
     lines = property(lambda self: self.view.lines, doc="scheme → signal → Line2D.")
     full_redraws = property(lambda self: self.view.full_redraws, doc="Full renders so far (the rest are blits).")
+    partial_redraws = property(lambda self: self.view.partial_redraws,
+                               doc="Backgrounds made by drawing only the axes whose limits changed.")
 
     # ---------------------------------------------------------------- core
     def _settings_with(self, settings: dict) -> dict:

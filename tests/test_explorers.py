@@ -149,7 +149,9 @@ def test_dob_explorer_matches_the_interconnected_loop(dob_explorer, tau):
     assert math.isclose(out["noise_gain"], 4 / (p.K_an * p.omega_hn**2 * tau**3), rel_tol=1e-9)
     # what is drawn is what was computed
     assert np.array_equal(dob_explorer.l_q.get_ydata(), np.abs(out["Q"]))
-    assert dob_explorer.suptitle.get_text() == out["text"] and sliders.format_value("tau", tau) in out["text"]
+    assert sliders.format_value("tau", tau) in out["text"]
+    # the numbers are the HTML readout above the image, not glyphs drawn into every PNG
+    assert out["text"] not in [t.get_text() for t in dob_explorer.fig.texts]
 
 
 @pytest.mark.parametrize("tau", [1e-4, 3e-4, 1e-3, 0.015])
@@ -221,7 +223,8 @@ def test_widgets_drive_the_explorer(dob_explorer):
     slider.value = sliders.spec("tau").values[0]
     assert dob_explorer.values["tau"] == sliders.spec("tau").values[0]
     assert dob_explorer._image.value != before and "0.1 ms" in dob_explorer._readout.value
-    assert ui.children[-2] is dob_explorer._image
+    # the readout, then the figure: the numbers sit above the image, where its title would be
+    assert ui.children[-2] is dob_explorer._readout and ui.children[-1] is dob_explorer._image
 
 
 def test_kernel_free_frames_follow_the_slider_specs(gsmc_explorer):
@@ -246,3 +249,29 @@ def test_dob_kernel_free_default_grid(dob_explorer):
     assert block.axes[0].values == sliders.frame_values("tau")
     assert len({f.image for f in block.frames}) == len(block.frames)
     assert 'aria-valuetext="15 ms"' in block.html                  # starts at the paper's τ
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    import io
+
+    import PIL.Image
+
+    return np.asarray(PIL.Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+@pytest.mark.parametrize("make, far, near", [
+    (explorers.dob_tau_explorer, dict(tau=1e-4), dict(tau=0.05)),
+    (explorers.gsmc_explorer, dict(lqr_q1=100.0, q=0.5), dict(lqr_q1=0.01, q=4.0)),
+])
+def test_a_redrawn_background_looks_like_a_first_draw(make, far, near):
+    # a jump to new axis limits redraws the background with the titles and legends stamped from
+    # their kept pixels (plotting.TextStamps): the picture must be the one a fresh figure draws
+    ex = make()
+    ex.update(**far)
+    n = ex.full_redraws
+    jumped = _pixels(ex.update(**near)["png"])
+    assert ex.full_redraws == n + 1                        # the jump did redraw the background
+    fresh = _pixels(make(**near).update()["png"])           # first draw of a new explorer: no stamps
+    assert jumped.shape == fresh.shape
+    differ = np.any(jumped != fresh, axis=2)
+    assert not differ.any(), f"{differ.sum()} pixels differ (rows {np.unique(np.nonzero(differ)[0])[:10]})"

@@ -319,3 +319,35 @@ def test_display_is_live_widgets_in_jupyter_and_a_picture_elsewhere(monkeypatch)
     monkeypatch.setenv("EHDOB_KERNEL_FREE", "never")            # a Jupyter server
     d._ipython_display_()
     assert shown[0] is d.ui and isinstance(shown[1], IPython.display.Javascript)
+
+
+def _background_vs_plain_draw(d):
+    """(background of the dashboard's last update, the same figure drawn the plain matplotlib way)."""
+    view, canvas = d.view, d.view.fig.canvas
+    canvas.restore_region(view._bg)
+    kept = np.array(canvas.buffer_rgba(), copy=True)
+    dynamic = [ln for L in view.lines.values() for ln in L.values()] + view._dyn_texts
+    for a in dynamic:
+        a.set_visible(False)
+    canvas.draw()                                   # everything drawn the ordinary way
+    for a in dynamic:
+        a.set_visible(True)
+    return kept, np.asarray(canvas.buffer_rgba())
+
+
+def test_a_redrawn_background_looks_like_a_plain_draw():
+    # new axis limits redraw the background: in full with the titles, axis labels and legend labels
+    # stamped from their kept pixels (plotting.TextStamps), or only the axes whose limits changed.
+    # Either way the background must be, pixel for pixel, a plain matplotlib draw of the same figure.
+    d = TuningDashboard()
+    _reset(d, tau=5e-4)
+    full, partial = d.full_redraws, d.partial_redraws
+    moves = [dict(tau=t) for t in (0.03, 0.002, 0.01, 0.0008, 0.05)]
+    moves += [dict(tau=0.01, schemes=("pid", "dob+gsmc")), dict(k_preset="poles-30"), dict(amplitude=20.0)]
+    for m in moves:
+        _reset(d, **m)
+        kept, plain = _background_vs_plain_draw(d)
+        differ = np.any(kept != plain, axis=2)
+        assert not differ.any(), f"{m}: {differ.sum()} pixels differ"
+    assert d.full_redraws > full                    # both kinds of redraw were exercised
+    assert d.partial_redraws > partial
