@@ -161,3 +161,71 @@ def equivalent_disturbance(y_deg, ydot_deg, yddot_deg, params: PaperParams = PAP
     l, m = load_coefficients(params, load)
     y, yd, ydd = (np.asarray(a, float) for a in (y_deg, ydot_deg, yddot_deg))
     return -(l[0] * y + l[1] * yd + l[2] * ydd) - m * np.sign(yd)
+
+
+def velocity_tf(K: float, omega: float, xi: float) -> ct.TransferFunction:
+    """The speed channel s·G of Eq. (1)/(6): ``K / (s²/ω² + 2ξ s/ω + 1)``, deg/s per V.
+
+    The plant without its integrator: a unit step of u gives a speed that
+    settles at the velocity gain K (Chapter 1's step responses).
+
+    Parameters
+    ----------
+    K : float
+        Gain K_a (or K_an), deg/(s·V), > 0.
+    omega : float
+        Natural frequency ω_h (or ω_hn), rad/s, > 0.
+    xi : float
+        Damping ratio ξ_h (or ξ_hn), ≥ 0.
+    """
+    _check_positive("K", K)
+    _check_positive("omega", omega)
+    if not np.isfinite(xi) or xi < 0:
+        raise ValueError(f"xi must be finite and ≥ 0, got {xi!r}")
+    return ct.tf([K], [1.0 / omega**2, 2.0 * xi / omega, 1.0])
+
+
+def model_error(omega, params: PaperParams = PAPER) -> np.ndarray:
+    """The multiplicative model error Δ(jω) = G_p(jω)/G_n(jω) − 1 of Eqs. (1) and (6) (complex, 1).
+
+    Parameters
+    ----------
+    omega : array_like
+        Frequencies, rad/s, finite and > 0.
+    params : PaperParams
+        The actual plant (K_a, ω_h, ξ_h) and the nominal model (K_an, ω_hn, ξ_hn).
+    """
+    w = np.asarray(omega, float)
+    if w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError("omega must be a non-empty array of finite frequencies > 0 (rad/s)")
+    jw = 1j * w
+    ratio = np.squeeze(actual_plant_tf(params)(jw)) / np.squeeze(nominal_plant_tf(params)(jw))
+    return np.reshape(ratio - 1, w.shape)
+
+
+def model_error_by_parameter(omega, params: PaperParams = PAPER, names=("K_a", "omega_h", "xi_h")) -> dict:
+    """|Δ(jω)| when only one parameter of the actual plant differs from the nominal model.
+
+    For each name the plant is the nominal model with that one parameter set
+    to its value in ``params`` (the others equal to the nominal ones), so each
+    curve shows what that parameter alone contributes to Δ (Chapter 1's
+    exercises).  Returns ``{name: |Δ(jω)|}`` on ``omega`` (rad/s).
+
+    Parameters
+    ----------
+    omega : array_like
+        Frequencies, rad/s, finite and > 0.
+    params : PaperParams
+        The plant whose parameters are taken one at a time.
+    names : sequence of str
+        Parameters of the actual plant, among ``"K_a"``, ``"omega_h"``, ``"xi_h"``.
+    """
+    allowed = ("K_a", "omega_h", "xi_h")
+    bad = [n for n in names if n not in allowed]
+    if bad or not len(names):
+        raise ValueError(f"names must be a non-empty selection of {allowed}, got {tuple(names)!r}")
+    base = params.nominal_as_actual()
+    return {n: np.abs(model_error(omega, base.replace(**{n: getattr(params, n)}))) for n in names}
+
+
+__all__ += ["velocity_tf", "model_error", "model_error_by_parameter"]
