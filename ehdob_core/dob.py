@@ -277,3 +277,108 @@ def inner_loop_poles(params: PaperParams = PAPER) -> tuple[np.ndarray, np.ndarra
     n_delta = np.polysub(params.K_a * quad(params.omega_hn, params.xi_hn), params.K_an * quad(params.omega_h, params.xi_h))
     d_delta = params.K_an * quad(params.omega_h, params.xi_h)
     return np.delete(eig, i0), np.roots(np.polyadd(np.polymul(dq, d_delta), np.polymul(nq, n_delta)))
+
+
+def _check_taus(taus) -> np.ndarray:
+    taus = np.atleast_1d(np.asarray(taus, float))
+    if taus.ndim != 1 or taus.size == 0 or not np.all(np.isfinite(taus)) or np.any(taus <= 0):
+        raise ValueError(f"taus must be a non-empty 1-D sequence of finite time constants > 0 (s), got {taus!r}")
+    return taus
+
+
+def friction_spikes(taus, t, params: PaperParams = PAPER) -> dict:
+    """The residual d̃ = (1 − Q) d of the friction square wave for several τ, and its spike after a reversal.
+
+    For each τ, :func:`friction_residual` on ``t``, measured over the half
+    period that follows the first velocity reversal of the reference
+    (t_rev = 1/(4f), up to t_rev + 1/(2f)).
+
+    Parameters
+    ----------
+    taus : sequence of float
+        Time constants of Eq. (7), s, > 0.
+    t : array_like
+        Time grid from 0, s (covering at least one reversal).
+    params : PaperParams
+        M_f0, K_t, the switching gain q and the reference frequency f.
+
+    Returns
+    -------
+    dict
+        ``{tau: dict(d, res, peak, above_q, area)}``: the square wave d and
+        d̃ (V), the largest |d̃| after the reversal (V), the time from the
+        reversal to the last sample with |d̃| > q (s), and the area of d̃
+        over the half period (V·s).
+    """
+    taus = _check_taus(taus)
+    t = np.asarray(t, float)
+    t_rev = 0.25 / params.frequency
+    after = (t > t_rev) & (t < t_rev + 0.5 / params.frequency)
+    if not after.any():
+        raise ValueError(f"t must cover the first reversal of the reference at t = {t_rev:g} s")
+    out = {}
+    for tau_ in taus:
+        d_sq, d_res = friction_residual(float(tau_), t, params)
+        big = np.where(after & (np.abs(d_res) > params.q))[0]
+        out[float(tau_)] = dict(d=d_sq, res=d_res, peak=np.max(np.abs(d_res[after])),
+                                above_q=t[big[-1]] - t_rev if big.size else 0.0,
+                                area=np.trapezoid(d_res[after], t[after]))
+    return out
+
+
+def disturbance_gains(taus, omega, params: PaperParams = PAPER) -> dict:
+    """|Q(jω)|, |1 − Q(jω)| and |G_DY(jω)| of Eqs. (5) and (7) for several τ.
+
+    Parameters
+    ----------
+    taus : sequence of float
+        Time constants of Eq. (7), s, > 0.
+    omega : array_like
+        Frequencies, rad/s.
+    params : PaperParams
+        The plant and nominal model (its τ is replaced by each of ``taus``).
+
+    Returns
+    -------
+    dict
+        ``{tau: dict(Q, one_minus_Q, G_DY)}``: magnitudes on ``omega``
+        (1, 1, deg/V); ``G_DY`` from :func:`loop_transfer_functions`.
+    """
+    taus = _check_taus(taus)
+    omega = np.asarray(omega, float)          # an array: control reads a 2-element list as limits
+    out = {}
+    for tau_ in taus:
+        Qt = q_filter(float(tau_))
+        _, gdy = loop_transfer_functions(params=params.replace(tau=float(tau_)))
+        out[float(tau_)] = dict(Q=ct.frequency_response(Qt, omega).magnitude,
+                                one_minus_Q=ct.frequency_response(1 - Qt, omega).magnitude,
+                                G_DY=ct.frequency_response(gdy, omega).magnitude)
+    return out
+
+
+def tau_stability_scan(params: PaperParams = PAPER, taus=None) -> tuple[np.ndarray, np.ndarray]:
+    """The τ of a grid where the small-gain test fails, and those where the inner loop is really unstable.
+
+    The small-gain test (:func:`small_gain_margin` < 1) is sufficient only:
+    every unstable τ fails it, not every failing τ is unstable.
+
+    Parameters
+    ----------
+    params : PaperParams
+        Plant and nominal model (τ is replaced by each grid value).
+    taus : sequence of float, optional
+        The grid, s (default 10⁻⁴…10⁻¹ s, 61 points, as :func:`tau_robust_range`).
+
+    Returns
+    -------
+    (fails, unstable) : tuple of numpy.ndarray
+        The τ with ‖QΔ‖∞ ≥ 1, and the τ whose inner loop
+        (:func:`inner_loop_poles`) has a pole with positive real part.
+    """
+    taus = np.logspace(-4, -1, 61) if taus is None else _check_taus(taus)
+    fails = taus[tau_robust_range(params, taus)[1] >= 1]
+    unstable = np.array([t_ for t_ in taus if inner_loop_poles(params.replace(tau=float(t_)))[0].real.max() > 0])
+    return fails, unstable
+
+
+__all__ += ["friction_spikes", "disturbance_gains", "tau_stability_scan"]

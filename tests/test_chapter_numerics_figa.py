@@ -42,3 +42,42 @@ def test_model_error_by_parameter_a_gain_error_alone_is_flat():
                       abs(PAPER.omega_h**2 / PAPER.omega_hn**2 - 1), rtol=1e-4)
     with pytest.raises(ValueError, match="names must be"):
         plant.model_error_by_parameter(w, PAPER, names=("tau",))
+
+
+# --------------------------------------------------------------------------- chapter 2
+from ehdob_core import dob  # noqa: E402
+
+
+def test_friction_spikes_full_jump_height_and_scaling_with_tau():
+    t = np.arange(0, 0.75 + 1e-12, 1e-5)
+    sp = dob.friction_spikes((0.005, 0.01), t, PAPER)
+    jump = 2 * PAPER.M_f0 / PAPER.K_t                      # 1 - Q(inf) = 1: the spike has the jump's height
+    for tau, r in sp.items():
+        assert abs(r["peak"] / jump - 1) < 0.01
+        assert abs(r["area"]) < 5e-3 * jump * tau          # 1 - Q(0) = 0 and its double zero: zero area
+        np.testing.assert_array_equal(np.abs(r["d"]), PAPER.M_f0 / PAPER.K_t)
+    # the shape is a function of t/tau: the time above q doubles with tau
+    assert np.isclose(sp[0.01]["above_q"] / sp[0.005]["above_q"], 2, rtol=0.01)
+    with pytest.raises(ValueError, match="taus must be"):
+        dob.friction_spikes((0.0,), t)
+    with pytest.raises(ValueError, match="first reversal"):
+        dob.friction_spikes((0.01,), np.linspace(0, 0.2, 10))
+
+
+def test_disturbance_gains_limits_of_Q_and_G_DY():
+    tau = 0.01
+    g = dob.disturbance_gains([tau], [1e-3, 1e5], PAPER)[tau]
+    assert np.isclose(g["Q"][0], 1, atol=1e-6) and g["Q"][1] < 1e-6           # Q: low-pass, relative degree 3
+    assert np.isclose(g["one_minus_Q"][0], 6 * (tau * 1e-3)**2, rtol=1e-3)   # 1 - Q ~ 6 tau^2 s^2
+    # G_DY ~ 6 K_an tau^2 s at low frequency (the chapter's asymptote)
+    assert np.isclose(g["G_DY"][0], 6 * PAPER.K_an * tau**2 * 1e-3, rtol=1e-3)
+
+
+def test_tau_stability_scan_unstable_taus_fail_the_test():
+    taus = np.logspace(-4, -1, 9)
+    fails, unstable = dob.tau_stability_scan(PAPER, taus)
+    assert fails.size == 0 and unstable.size == 0              # the paper's plant: every tau passes
+    fails, unstable = dob.tau_stability_scan(PAPER.replace(omega_h=60.0), taus)
+    assert unstable.size and set(unstable) <= set(fails)       # sufficient test: unstable => fails
+    with pytest.raises(ValueError, match="taus must be"):
+        dob.tau_stability_scan(PAPER, [-1.0])
