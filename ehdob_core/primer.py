@@ -638,3 +638,39 @@ def figure_png(fig, dpi: int = 80) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()
+
+
+def sample_time_sweep(Ts_list, x0=(2.0, 0.0), *, c: float = 1.0, q: float = 1.0, d=0.0, t_final: float = 8.0,
+                      substeps: int = 4) -> dict:
+    """Sampled relay runs for several sample times: ``{Ts: PrimerResult}`` (the quasi-sliding band).
+
+    Each run is :func:`simulate` with ``Ts`` and the step ``h = Ts/substeps``;
+    the band ``max |s|`` of the late part of each run grows in proportion
+    to T_s, bounded by :func:`quasi_sliding_band`.
+
+    Parameters
+    ----------
+    Ts_list : sequence of float
+        Sample times, > 0.
+    x0 : (float, float)
+        Initial state (x₁, x₂).
+    c, q : float
+        Slope of the switching line and relay gain.
+    d : float or callable
+        Matched disturbance, as in :func:`simulate`.
+    t_final : float
+        Duration of each run.
+    substeps : int
+        Simulator steps per sample, ≥ 1.
+    """
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise ValueError(f"substeps must be an integer ≥ 1, got {substeps!r}")
+    Ts_list = list(Ts_list)
+    if not Ts_list:
+        raise ValueError("Ts_list must name at least one sample time")
+    for T in Ts_list:
+        _check_positive("Ts", T)
+    return {T: simulate(tuple(x0), c=c, q=q, d=d, Ts=T, h=T / substeps, t_final=t_final) for T in Ts_list}
+
+
+__all__ += ["sample_time_sweep"]

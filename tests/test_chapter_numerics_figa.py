@@ -81,3 +81,22 @@ def test_tau_stability_scan_unstable_taus_fail_the_test():
     assert unstable.size and set(unstable) <= set(fails)       # sufficient test: unstable => fails
     with pytest.raises(ValueError, match="taus must be"):
         dob.tau_stability_scan(PAPER, [-1.0])
+
+
+# --------------------------------------------------------------------------- chapter 3 (primer)
+from ehdob_core import primer  # noqa: E402
+
+
+def test_sample_time_sweep_band_is_proportional_to_Ts():
+    sweep = primer.sample_time_sweep((0.02, 0.01), c=1.0, q=1.0, d=0.5, t_final=8.0)
+    assert list(sweep) == [0.02, 0.01]
+    for Ts, r in sweep.items():
+        assert r.settings["h"] == pytest.approx(Ts / 4)
+        band = np.abs(r.s[r.late(0.3)]).max()
+        assert band <= (1.0 + 0.5) * Ts * (1 + Ts)            # (q + D) Ts, by hand
+    ratio = np.abs(sweep[0.02].s[sweep[0.02].late(0.3)]).max() / np.abs(sweep[0.01].s[sweep[0.01].late(0.3)]).max()
+    assert 1.7 < ratio < 2.3
+    with pytest.raises(ValueError, match="substeps"):
+        primer.sample_time_sweep((0.01,), substeps=0)
+    with pytest.raises(ValueError, match="Ts_list"):
+        primer.sample_time_sweep(())
