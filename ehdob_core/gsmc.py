@@ -270,3 +270,66 @@ def equal_pole_gain(params: PaperParams = PAPER, omega0: float = 100.0) -> np.nd
         raise ValueError(f"omega0 must be finite and > 0 rad/s, got {omega0!r}")
     K, w, xi = params.nominal
     return np.array([omega0**3, 3 * omega0**2 - w**2, 3 * omega0 - 2 * xi * w]) / (K * w**2)
+
+
+def lqr_variant(params: PaperParams = PAPER, q1: float = 0.1, q: float | None = None) -> PaperParams:
+    """``params`` with the LQR gain k of Q = diag(q1, 0.01, 0.01), R = 1 (and the switching gain q).
+
+    The paper's k is q1 = 0.1 (:data:`PAPER_LQR_Q`); a larger weight on the
+    position error makes the sliding motion of Eq. (18) faster.
+
+    Parameters
+    ----------
+    params : PaperParams
+        The nominal model (A_n, b_n) the gain is designed on.
+    q1 : float
+        Weight on the position error, > 0.
+    q : float, optional
+        Switching gain, V (default: that of ``params``).
+    """
+    if not np.isfinite(q1) or q1 <= 0:
+        raise ValueError(f"q1 must be finite and > 0, got {q1!r}")
+    k_ = lqr_gain(params, Q=(q1, 0.01, 0.01))
+    return params.replace(k=tuple(float(v) for v in k_), q=float(params.q if q is None else q))
+
+
+def slow_pole(params: PaperParams = PAPER, k=None) -> complex:
+    """The slowest pole of the sliding motion A_n − b_n k (Eq. (18)): the eigenvalue of least |Re|."""
+    eig = np.linalg.eigvals(closed_loop_matrix(params, k))
+    return complex(eig[np.argmin(np.abs(eig.real))])
+
+
+def fit_lqr_weights(k, params: PaperParams = PAPER, q1: float = 0.1, start=(1e-3, 1e-3)) -> tuple[float, float]:
+    """The weights (q2, q3) of Q = diag(q1, q2, q3), R = 1 whose LQR gain matches k₂ and k₃.
+
+    Two equations in two unknowns, solved by :func:`scipy.optimize.least_squares`
+    in log q (so the weights stay positive), to tolerances 1e-14.
+
+    Parameters
+    ----------
+    k : sequence of 3 floats
+        The gain to match (its k₁ fixes q1 = k₁² with R = 1; q1 is given).
+    params : PaperParams
+        The nominal model the gain was designed on.
+    q1 : float
+        The weight on the position error, > 0.
+    start : (float, float)
+        Initial (q2, q3), > 0.
+    """
+    import scipy.optimize
+
+    k = np.asarray(k, float)
+    if k.shape != (3,) or not np.all(np.isfinite(k)):
+        raise ValueError(f"k must be 3 finite numbers, got {k!r}")
+    if not np.isfinite(q1) or q1 <= 0 or np.any(np.asarray(start, float) <= 0):
+        raise ValueError(f"q1 and start must be > 0, got q1={q1!r}, start={start!r}")
+
+    def mismatch(log_q23):
+        return lqr_gain(params, Q=(q1, *np.exp(log_q23)), R=1.0)[1:] - k[1:]
+
+    fit = scipy.optimize.least_squares(mismatch, x0=np.log(start), xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    q2, q3 = np.exp(fit.x)
+    return float(q2), float(q3)
+
+
+__all__ += ["lqr_variant", "slow_pole", "fit_lqr_weights"]

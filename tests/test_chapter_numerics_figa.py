@@ -100,3 +100,31 @@ def test_sample_time_sweep_band_is_proportional_to_Ts():
         primer.sample_time_sweep((0.01,), substeps=0)
     with pytest.raises(ValueError, match="Ts_list"):
         primer.sample_time_sweep(())
+
+
+# --------------------------------------------------------------------------- chapter 4 (gsmc)
+from ehdob_core import gsmc  # noqa: E402
+
+
+def test_lqr_variant_k1_is_sqrt_q1_and_the_paper_is_q1_tenth():
+    # Riccati (1,1) entry with R = 1: k1^2 = q1 (chapter 4, by hand)
+    for q1 in (0.1, 10.0):
+        p = gsmc.lqr_variant(PAPER, q1)
+        assert np.isclose(p.k[0], np.sqrt(q1), rtol=1e-9) and p.q == PAPER.q
+    assert np.allclose(gsmc.lqr_variant(PAPER, 0.1).k, PAPER.k, atol=5e-5)     # the paper's printed digits
+    assert gsmc.lqr_variant(PAPER, 1.0, q=2.0).q == 2.0
+    with pytest.raises(ValueError, match="q1 must be"):
+        gsmc.lqr_variant(PAPER, 0.0)
+
+
+def test_slow_pole_of_a_placed_gain():
+    k = gsmc.place_gain(PAPER, (-20.0, -30.0, -40.0))
+    assert np.isclose(gsmc.slow_pole(PAPER, k), -20.0)
+
+
+def test_fit_lqr_weights_recovers_known_weights():
+    k = gsmc.lqr_gain(PAPER, Q=(0.5, 0.02, 0.003))
+    q2, q3 = gsmc.fit_lqr_weights(k, PAPER, q1=0.5)
+    assert np.isclose(q2, 0.02, rtol=1e-6) and np.isclose(q3, 0.003, rtol=1e-6)
+    with pytest.raises(ValueError, match="k must be"):
+        gsmc.fit_lqr_weights((1.0, 2.0), PAPER)
