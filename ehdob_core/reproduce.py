@@ -1075,3 +1075,89 @@ def load_readings_markdown(rows: list[dict]) -> str:
                 ranking="holds" if r["ranking"] else "fails", **{f"rms_{s}": r["rms"][s] for s in PAPER_SCHEMES})
            for r in rows]
     return _md_table(cols, out, left=("reading", "window"))
+
+
+# ---------------------------------------------------------------------------
+# the chapter's page tables and words (notebooks/04-simulation-comparison)
+# ---------------------------------------------------------------------------
+def window_span(window) -> str:
+    """A time window as the chapter writes it: ``(0.0, 2.0)`` → ``"0-2 s"``."""
+    t0, t1 = (float(x) for x in window)
+    return f"{t0:g}-{t1:g} s"
+
+
+def holds_word(ok: bool) -> str:
+    """``"holds"`` or ``"fails"``: the word of a verdict."""
+    return "holds" if ok else "fails"
+
+
+def holds_where(variant: Variant) -> str:
+    """Where the paper's ranking holds in a :class:`Variant`.
+
+    ``"every window"`` (when it holds in all of more than one window), else
+    the windows it holds in (``"0-2 s, 8-10 s"``), or ``"no window"``.
+    """
+    if variant.verdict["holds_everywhere"] and len(variant.windows) > 1:
+        return "every window"
+    return ", ".join(window_span(w) for w in variant.verdict["holds_in"]) or "no window"
+
+
+def _num(x, dec: int) -> str:
+    """Fixed decimals, thousands separated by commas (one rule for every page table)."""
+    return f"{x:,.{dec}f}"
+
+
+def error_table_page(rows: list[dict]):
+    """The rows of :func:`error_table` as a page table (:func:`ehdob_core.chapter.table`)."""
+    from .chapter import table
+    head = ["Scheme", "Window [s]", "RMS e [deg]", "max |e| [deg]", "peak |v| [V]", "TV(v) [V]", "sign changes [1/s]"]
+    return table(head, [[r["label"], r["window"], _num(r["rms_e"], 4), _num(r["max_e"], 4), _num(r["peak_v"], 2),
+                         _num(r["tv_v"], 0), _num(r["switching_rate"], 0)] for r in rows])
+
+
+def variants_table_page(vars_: Mapping[str, Variant]):
+    """:func:`variants_rows` as a page table: RMS e per scheme and the verdict by RMS and by max."""
+    from .chapter import table
+    head = ["Variant", "Window [s]", *(f"RMS e {LABELS[s]} [deg]" for s in PAPER_SCHEMES), "ranking (RMS)",
+            "ranking (max)"]
+    return table(head, [[r["variant"], r["window"], *(_num(r[f"rms_{s}"], 4) for s in PAPER_SCHEMES),
+                         holds_word(r["rms_holds"]), holds_word(r["max_holds"])] for r in variants_rows(vars_)],
+                 align="llrrrll")
+
+
+def _weight(x) -> str:
+    """An LQR weight or gain: 4 digits, thousands separated, ×10ⁿ below 10⁻³."""
+    from .chapter import fmt_sci
+    return _num(x, 0) if x >= 999.5 else (fmt_sci(x, 3) if abs(x) < 1e-3 else f"{x:.4g}")
+
+
+def lqr_table_page(scan: list[dict], window=(0.0, 2.0)):
+    """An :func:`lqr_scan` as a page table: q₁, k, sliding poles, peak |v| and RMS e over ``window``."""
+    import re
+    from .chapter import fmt_poles, table
+    window = tuple(float(x) for x in window)
+    # a complex pole never breaks across lines; thousands separated as in the other columns
+    nb = lambda s: re.sub(r"\d{4,}", lambda m: f"{int(m.group()):,}", s.replace(" ± ", "\u00a0±\u00a0"))
+    head = ["q₁", "k₁", "k₂", "k₃", "sliding poles [rad/s]", "peak |v| [V]", f"RMS e {window_span(window)} [deg]"]
+    return table(head, [[_weight(e["Q11"]), *(_weight(x) for x in e["k"]), nb(fmt_poles(e["poles"])),
+                         _num(e["peak_v"], 1), _num(e["rms"][window], 4)] for e in scan])
+
+
+def chattering_table_page(rows: list[dict], h: float, Ts: float):
+    """:func:`chattering_rows` as a page table, each realisation named with its step ``h`` or ``Ts``.
+
+    Keys ``relay``, ``eq``, ``digital``, ``sat`` and ``digital@<Ts>`` (the extra
+    sample times of :func:`chattering`).
+    """
+    from .chapter import fmt_us, table
+    names = {"relay": f"relay, held per step h = {fmt_us(h)}", "eq": "(a) ideal sliding",
+             "digital": f"(b) sampled sgn, Ts = {fmt_us(Ts)}", "sat": f"(c) sat(s/φ), Ts = {fmt_us(Ts)}"}
+    name = lambda key: names.get(key) or f"sampled sgn, Ts = {fmt_us(float(key.split('@')[1]))}"
+    head = ["Realisation of sgn(s)", "RMS e [deg]", "peak |v| [V]", "TV(v) [V]", "sign changes [1/s]",
+            "RMS Δv [V]", "max |Δv| [V]"]
+    return table(head, [[name(r["key"]), _num(r["rms_e"], 4), _num(r["peak_v"], 2), _num(r["tv_v"], 0),
+                         _num(r["switching_rate"], 0), _num(r["hf_rms"], 3), _num(r["hf_peak"], 3)] for r in rows])
+
+
+__all__ += ["window_span", "holds_word", "holds_where", "error_table_page", "variants_table_page", "lqr_table_page",
+            "chattering_table_page"]
