@@ -236,3 +236,42 @@ def gain_design_metrics(k, params: PaperParams = PAPER, window=(0.0, 2.0), schem
 
 
 __all__ += ["filtered_derivative_limit", "gain_design_metrics"]
+
+
+def equal_poles_rms_gap(omega0: float, other: str = "pid+dob", scheme: str = "dob+gsmc", t_final: float = 2.0,
+                        params: PaperParams = PAPER, **sim) -> float:
+    """RMS e of ``scheme`` with three sliding poles at −ω₀ minus the RMS e of ``other``, over [0, t_final].
+
+    ``scheme`` runs with k = :func:`ehdob_core.gsmc.equal_pole_gain` (ω₀), so
+    A_n − b_n k has the characteristic polynomial (s + ω₀)³ (Eq. (18));
+    ``other`` runs with ``params`` as given.  Negative where ``scheme`` tracks
+    better.  ``sim``: further keywords of :func:`ehdob_core.simulate` (e.g. ``h``).
+    """
+    if not omega0 > 0:
+        raise ValueError(f"omega0 must be > 0 (poles at -omega0 in the left half-plane), got {omega0!r}")
+    k = tuple(float(x) for x in equal_pole_gain(params, omega0))
+    mine = simulate(scheme, t_final, params=params.replace(k=k), **sim).rms()
+    return mine - simulate(other, t_final, params=params, **sim).rms()
+
+
+def equal_poles_beating(lo: float, hi: float, other: str = "pid+dob", scheme: str = "dob+gsmc", xtol: float = 0.05,
+                        t_final: float = 2.0, params: PaperParams = PAPER, **sim) -> float:
+    """The ω₀ in [lo, hi] from which three sliding poles at −ω₀ make ``scheme`` track as well as ``other``.
+
+    The root of :func:`equal_poles_rms_gap` by :func:`scipy.optimize.brentq`
+    to the absolute resolution ``xtol`` [rad/s]; the gap must change sign
+    between ``lo`` and ``hi`` (ValueError otherwise).
+    """
+    if not 0 < lo < hi:
+        raise ValueError(f"need 0 < lo < hi, got lo={lo!r}, hi={hi!r}")
+
+    def gap(w0):
+        return equal_poles_rms_gap(w0, other, scheme, t_final, params, **sim)
+    a, b = gap(lo), gap(hi)
+    if not np.sign(a) * np.sign(b) < 0:
+        raise ValueError(f"the RMS gap of {scheme} to {other} does not change sign between {lo:g} and {hi:g} "
+                         f"({a:.3g}, {b:.3g})")
+    return float(scipy.optimize.brentq(gap, lo, hi, xtol=xtol))
+
+
+__all__ += ["equal_poles_rms_gap", "equal_poles_beating"]
