@@ -264,3 +264,83 @@ def run_monte_carlo(schemes, plants, *, t_final: float = 2.0, window: tuple = (0
     return MonteCarloResult(schemes=schemes, plants=plants, window=(t0, t1), rms=rms, max_abs=emax,
                             max_v=vmax, status=status, small_gain=sg, small_gain_outer=sgo,
                             messages=messages)
+
+
+# ---------------------------------------------------------------------------
+# the robustness chapter's studies (notebooks/07-robustness-monte-carlo)
+# ---------------------------------------------------------------------------
+def summary_table(result: MonteCarloResult):
+    """:meth:`MonteCarloResult.summary` as a page table: completed runs and the RMS error's 5 %, median, 95 %, max.
+
+    An :class:`ehdob_core.reproduce.Table` (Markdown in Jupyter, HTML in the book).
+    """
+    from .reproduce import Table
+    head = "| scheme | completed | 5 % | median | 95 % | max |\n|:---|---:|---:|---:|---:|---:|\n"
+    return Table(f"RMS tracking error over {result.window[0]:g}-{result.window[1]:g} s [deg]\n\n" + head + "".join(
+        f"| {_schemes.label(r['scheme'])} | {r['ok']} | {r['rms_p5']:.4f} | {r['rms_median']:.4f} | "
+        f"{r['rms_p95']:.4f} | {r['rms_max']:.4f} |\n" for r in result.summary()))
+
+
+def relative_spread(values) -> float:
+    """(95th − 5th percentile) / median of ``values``: the spread of a metric relative to its typical size."""
+    x = np.asarray(values, float).ravel()
+    if x.size == 0 or not np.all(np.isfinite(x)):
+        raise ValueError("values must be a non-empty array of finite numbers")
+    return float((np.percentile(x, 95) - np.percentile(x, 5)) / np.median(x))
+
+
+def parameter_sweeps(factors, names=("K_a", "omega_h", "xi_h"), schemes=("pid", "pid+dob", "dob+gsmc"),
+                     base: PaperParams = PAPER, **mc_kw) -> dict[str, MonteCarloResult]:
+    """One-parameter sweeps: for each name, :func:`run_monte_carlo` on ``base`` with that parameter × each factor.
+
+    Returns name → MonteCarloResult (columns in the order of ``factors``).
+    ``mc_kw``: keywords of :func:`run_monte_carlo` (``progress`` defaults to False).
+    """
+    factors = np.asarray(factors, float).ravel()
+    if factors.size == 0 or not np.all(factors > 0):
+        raise ValueError("factors must be a non-empty array of positive numbers")
+    bad = [n for n in names if n not in UNCERTAIN]
+    if bad:
+        raise ValueError(f"names must be parameters of {UNCERTAIN}, got {bad[0]!r}")
+    mc_kw.setdefault("progress", False)
+    return {name: run_monte_carlo(schemes, [base.replace(**{name: float(getattr(base, name) * f)}) for f in factors],
+                                  **mc_kw) for name in names}
+
+
+def small_gain_counts(result: MonteCarloResult, scheme: str) -> dict[str, int]:
+    """How the small-gain tests of a DOB ``scheme`` compare with its simulated outcome, over the plants.
+
+    ``sg``: plants failing the inner-loop test ‖QΔ‖∞ < 1; ``sgo``: failing the
+    test with the outer loop (:func:`outer_small_gain`); ``fail``: runs that
+    failed (:meth:`MonteCarloResult.failed`); ``fail_without_sg``: failures
+    where the inner test passed; ``refused``: runs refused as unstable.
+    """
+    i = result.index(scheme)
+    if not _schemes.get(scheme).has_dob:
+        raise ValueError(f"scheme must have a DOB (the small-gain tests are the DOB's), got {scheme!r}")
+    sg_fail, fail = result.small_gain >= 1, result.failed(scheme)
+    return dict(sg=int(sg_fail.sum()), sgo=int((result.small_gain_outer[i] >= 1).sum()), fail=int(fail.sum()),
+                fail_without_sg=int((fail & ~sg_fail).sum()), refused=int(np.sum(result.status[i] == UNSTABLE)))
+
+
+def bootstrap_se(values, sizes, n_boot: int = 2000, rng=None) -> dict[int, tuple[float, float]]:
+    """Bootstrap standard errors of the median and of the 95th percentile of samples of each size.
+
+    For each n of ``sizes`` (in order, drawing from ``rng``): ``n_boot``
+    resamples of n values drawn with replacement from ``values``; returns
+    n → (std of their medians, std of their 95th percentiles).
+    """
+    x = np.asarray(values, float).ravel()
+    rng = np.random.default_rng() if rng is None else rng
+    if x.size == 0 or int(n_boot) < 2:
+        raise ValueError("values must be non-empty and n_boot >= 2")
+    out = {}
+    for n in sizes:
+        if int(n) < 1:
+            raise ValueError(f"every size must be >= 1, got {n!r}")
+        boot = x[rng.integers(0, x.size, size=(int(n_boot), int(n)))]
+        out[int(n)] = (float(np.std(np.median(boot, axis=1))), float(np.std(np.percentile(boot, 95, axis=1))))
+    return out
+
+
+__all__ += ["summary_table", "relative_spread", "parameter_sweeps", "small_gain_counts", "bootstrap_se"]
