@@ -275,3 +275,82 @@ def equal_poles_beating(lo: float, hi: float, other: str = "pid+dob", scheme: st
 
 
 __all__ += ["equal_poles_rms_gap", "equal_poles_beating"]
+
+
+#: The tracking measures of the better-gains chapter (names as its table prints them).
+TRACKING_MEASURES = ("RMS error", "max error", "max error, t ≥ 0.1 s")
+
+
+def tracking_measures(result, window=(0.0, 2.0), after: float = 0.1) -> dict[str, float]:
+    """The :data:`TRACKING_MEASURES` of a run [deg]: RMS e and max |e| over ``window``, max |e| from ``after`` on."""
+    t0, t1 = (float(x) for x in window)
+    if not t0 <= after < t1:
+        raise ValueError(f"after must lie in the window [{t0:g}, {t1:g}), got {after!r}")
+    return dict(zip(TRACKING_MEASURES, (result.rms(t0, t1), result.max_abs(t0, t1), result.max_abs(after, t1))))
+
+
+def ranking_by_measure(runs, **kw) -> dict[str, bool]:
+    """Per tracking measure: does the paper's ranking PID > PID+DOB > DOB+GSMC hold for these runs?
+
+    :func:`ehdob_core.reproduce.ranking_holds` of :func:`tracking_measures` (keywords ``kw``).
+    """
+    from .reproduce import ranking_holds
+    m = {s: tracking_measures(r, **kw) for s, r in runs.items()}
+    return {name: ranking_holds({s: m[s][name] for s in m}) for name in TRACKING_MEASURES}
+
+
+def gain_comparison_table(designs, schemes):
+    """The better-gains chapter's table: tracking measures and max |v| per gain design and scheme.
+
+    ``designs``: design label → scheme → SimResult.  Schemes that do not use
+    k (:func:`ehdob_core.gsmc.uses_k`) are listed once, from the first design.
+    """
+    from .chapter import table
+    from .gsmc import uses_k
+    from .schemes import label
+    if not designs:
+        raise ValueError("designs must name at least one gain design (label -> scheme -> SimResult)")
+
+    def row(lab, s, r):
+        return [lab, label(s), *(f"{x:.3f}" for x in tracking_measures(r).values()),
+                f"{r.max_abs(0, 2, signal='v'):.2f}"]
+    first = next(iter(designs.values()))
+    rows = [row("any (k unused)", s, first[s]) for s in schemes if not uses_k(s)]
+    rows += [row(lab, s, runs[s]) for lab, runs in designs.items() for s in schemes if uses_k(s)]
+    return table(["gain", "scheme", *(f"{m} [deg]" for m in TRACKING_MEASURES), "max |v| [V]"], rows, align="llrrrr")
+
+
+def friction_break_even(lo: float = 0.0, hi: float | None = None, params: PaperParams = PAPER,
+                        window=(0.0, 2.0)) -> float:
+    """The friction torque M_f0 in [lo, hi] at which PID and PID+DOB track equally well (RMS e over ``window``).
+
+    brentq on M_f0 (default ``hi``: the paper's M_f0); below it the PID alone wins.
+    """
+    hi = params.M_f0 if hi is None else hi
+    if not 0 <= lo < hi:
+        raise ValueError(f"need 0 <= lo < hi, got lo={lo!r}, hi={hi!r}")
+
+    def rms_at(s, m):
+        return simulate(s, window[1], params=params.replace(M_f0=m)).rms(*window)
+    return float(scipy.optimize.brentq(lambda m: rms_at("pid", m) - rms_at("pid+dob", m), lo, hi))
+
+
+def lqr_within_limit(v_limit: float, lo: float = 10.0, hi: float = 1e5, Q_rest=(0.0, 0.0), xtol: float = 1e-6,
+                     params: PaperParams = PAPER, window=(0.0, 2.0)) -> float:
+    """The LQR weight q₁ of Q = diag(q₁, *Q_rest) at which DOB+GSMC's peak |v| over ``window`` is ``v_limit``.
+
+    brentq on log q₁ in [lo, hi] to ``xtol`` (in log q₁) of the simulated
+    peak |v| − v_limit, with k = :func:`ehdob_core.gsmc.lqr_gain`.
+    """
+    from .gsmc import as_gain, lqr_gain
+    if not 0 < lo < hi:
+        raise ValueError(f"need 0 < lo < hi, got lo={lo!r}, hi={hi!r}")
+
+    def excess(lq):
+        k = as_gain(lqr_gain(params, Q=(np.exp(lq), *Q_rest)))
+        return simulate("dob+gsmc", window[1], params=params, k=k).max_abs(*window, signal="v") - v_limit
+    return float(np.exp(scipy.optimize.brentq(excess, np.log(lo), np.log(hi), xtol=xtol)))
+
+
+__all__ += ["TRACKING_MEASURES", "tracking_measures", "ranking_by_measure", "gain_comparison_table",
+            "friction_break_even", "lqr_within_limit"]

@@ -270,3 +270,28 @@ def equal_pole_gain(params: PaperParams = PAPER, omega0: float = 100.0) -> np.nd
         raise ValueError(f"omega0 must be finite and > 0 rad/s, got {omega0!r}")
     K, w, xi = params.nominal
     return np.array([omega0**3, 3 * omega0**2 - w**2, 3 * omega0 - 2 * xi * w]) / (K * w**2)
+
+
+def as_gain(k) -> tuple[float, float, float]:
+    """A sliding gain k = [k1, k2, k3] of Eq. (10) as the tuple of floats ``PaperParams(k=...)`` stores."""
+    k = tuple(float(x) for x in np.asarray(k, float).ravel())
+    if len(k) != 3 or not all(np.isfinite(k)):
+        raise ValueError(f"k must have three finite entries [k1, k2, k3], got {k!r}")
+    return k
+
+
+def uses_k(scheme: str) -> bool:
+    """True for the schemes whose outer controller is the GSMC (Eq. (10)): only they use the gain k."""
+    from .schemes import get
+    return get(scheme).outer == "gsmc"
+
+
+def equal_pole_kick(params: PaperParams = PAPER, omega0: float = 100.0) -> float:
+    """The kick v(0) = u(0) of Eq. (10) (s(0) = 0, d̂(0) = 0) with three sliding poles at −ω₀.
+
+    :func:`initial_control` with k = :func:`equal_pole_gain` (ω₀).
+    """
+    return initial_control(params, equal_pole_gain(params, omega0))
+
+
+__all__ += ["as_gain", "uses_k", "equal_pole_kick"]
