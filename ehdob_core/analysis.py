@@ -294,7 +294,9 @@ def ranking_by_measure(runs, **kw) -> dict[str, bool]:
 
     :func:`ehdob_core.reproduce.ranking_holds` of :func:`tracking_measures` (keywords ``kw``).
     """
+    from .errors import check_keywords
     from .reproduce import ranking_holds
+    check_keywords("ranking_by_measure", kw, ("window", "after"))
     m = {s: tracking_measures(r, **kw) for s, r in runs.items()}
     return {name: ranking_holds({s: m[s][name] for s in m}) for name in TRACKING_MEASURES}
 

@@ -302,6 +302,11 @@ def parameter_sweeps(factors, names=("K_a", "omega_h", "xi_h"), schemes=("pid", 
     bad = [n for n in names if n not in UNCERTAIN]
     if bad:
         raise ValueError(f"names must be parameters of {UNCERTAIN}, got {bad[0]!r}")
+    import inspect
+    from .errors import check_keywords
+    valid = [n for fn in (run_monte_carlo, simulate) for n, p in inspect.signature(fn).parameters.items()
+             if p.kind == p.KEYWORD_ONLY or (fn is simulate and n == "t_final")]
+    check_keywords("parameter_sweeps", mc_kw, [n for n in dict.fromkeys(valid) if n != "params"])
     mc_kw.setdefault("progress", False)
     return {name: run_monte_carlo(schemes, [base.replace(**{name: float(getattr(base, name) * f)}) for f in factors],
                                   **mc_kw) for name in names}

@@ -123,6 +123,10 @@ KEYWORD_CALLS = {
         10.0, 50.0, 100.0, window=(0.0, 0.01), **k),
     "analysis.equal_poles_rms_gap": lambda **k: importlib.import_module("ehdob_core.analysis").equal_poles_rms_gap(
         50.0, t_final=0.01, **k),
+    "analysis.ranking_by_measure": lambda **k: importlib.import_module("ehdob_core.analysis").ranking_by_measure(
+        {}, **k),
+    "montecarlo.parameter_sweeps": lambda **k: importlib.import_module("ehdob_core.montecarlo").parameter_sweeps(
+        (1.0,), ("K_a",), ("pid",), t_final=0.01, window=(0.0, 0.01), **k),
     "analysis.equal_poles_beating": lambda **k: importlib.import_module("ehdob_core.analysis").equal_poles_beating(
         30.0, 70.0, t_final=0.01, **k),
     "digital.sampled_loop": lambda **k: importlib.import_module("ehdob_core.digital").sampled_loop("pid", 1e-3, **k),
