@@ -21,6 +21,8 @@ import scipy.optimize
 import control as ct
 
 from . import sampled
+from .dob import dob_ss
+from .model import SIGMA_STATE
 from .options import DIGITAL_DEFAULTS, DISCRETISATIONS, check_keywords
 from .params import PAPER, PaperParams
 from .results import SimResult
@@ -206,3 +208,105 @@ def chattering_amplitude(res: SimResult, t0: float | None = None, t1: float | No
     t1 = tt[-1] if t1 is None else t1
     m = (tt >= t0 + window) & (tt <= t1 - window) if t1 - t0 > 3 * window else (tt >= t0) & (tt <= t1)
     return float(np.sqrt(np.mean((x[m] - avg[m]) ** 2)))
+
+
+# --------------------------------------------------------------------------- the chapter's measurements
+def chattering_measures(res: SimResult, t0: float = 1.0, t1: float | None = None) -> tuple[float, float, float, float]:
+    """Switching rate (1/s), total variation of v (V), ripple of v (V) and RMS error (deg) of a run on [t0, t1].
+
+    ``t1`` defaults to the run's end; the ripple is :func:`chattering_amplitude`.
+    """
+    t1 = float(res.t[-1]) if t1 is None else t1
+    if not t1 > t0:
+        raise ValueError(f"the window needs t1 > t0, got t0 = {t0!r}, t1 = {t1!r}")
+    return (res.switching_rate(t0, t1), res.total_variation(t0, t1), chattering_amplitude(res, t0, t1),
+            res.rms(t0, t1))
+
+
+def sampled_chattering(scheme: str, Ts_grid, t0: float = 1.0, **kw) -> dict:
+    """:func:`chattering_measures` of the digital ``scheme`` at every sample time of ``Ts_grid``.
+
+    Each run is :func:`ehdob_core.simulate` with ``Ts`` (its pre-check on: every
+    ``Ts`` must lie below the critical sample time) and ``**kw`` (its other
+    keywords), measured over [t0, end of the run].  Returns a dict of arrays
+    ``rate`` (sign changes of the switch per second), ``tv`` (total variation
+    of v), ``amp`` (ripple of v) and ``rms`` (tracking error), one entry per ``Ts``.
+    """
+    Ts_grid = np.atleast_1d(np.asarray(Ts_grid, dtype=float))
+    if Ts_grid.size == 0 or not np.all(Ts_grid > 0):
+        raise ValueError(f"Ts_grid must hold sample times > 0 s, got {Ts_grid!r}")
+    rows = [chattering_measures(simulate(scheme, Ts=float(T), **kw), t0) for T in Ts_grid]
+    return dict(zip(("rate", "tv", "amp", "rms"), map(np.array, zip(*rows))))
+
+
+def growth_per_sample(scheme: str, Ts: float, n_samples: int, state: int = 2, method: str = "zoh",
+                      **kw) -> float:
+    """The growth per sample of the free response of the sampled loop, measured (not an eigenvalue).
+
+    The loop of :func:`sampled_loop` starts from the unit vector of ``state``
+    (default 2: 1 deg/s² of acceleration) and runs ``n_samples`` samples; the
+    slope of log ‖x_k‖ over the second half (a least-squares line; σ, the
+    switching function's integrator, left out) gives the growth per sample.
+    Above the critical sample time it approaches the spectral radius
+    (:func:`spectral_radius`) once the dominant mode has taken over.
+    ``**kw``: the other keywords of :func:`sampled_loop`.
+    """
+    if not (isinstance(n_samples, (int, np.integer)) and n_samples >= 4):
+        raise ValueError(f"n_samples must be an integer >= 4, got {n_samples!r}")
+    loop = sampled_loop(scheme, Ts, method, **kw)
+    if not 0 <= state < loop.nstates:
+        raise ValueError(f"state must index a state of the loop (0 to {loop.nstates - 1}), got {state!r}")
+    X0 = np.zeros(loop.nstates)
+    X0[state] = 1.0
+    resp = ct.initial_response(loop, T=np.arange(n_samples) * Ts, X0=X0)
+    keep = [i for i, lab in enumerate(loop.state_labels) if not lab.endswith(SIGMA_STATE)]
+    norm = np.linalg.norm(resp.states[keep], axis=0)
+    half = n_samples // 2
+    return float(np.exp(np.polyfit(np.arange(half, n_samples), np.log(norm[half:]), 1)[0]))
+
+
+def compare_sigma_rules(scheme: str, Ts_grid, rules=("euler", "tustin"), t0: float = 1.0,
+                        **kw) -> tuple[np.ndarray, dict, dict]:
+    """Two discretisations of σ (``sigma_method``) in the digital ``scheme``, at every sample time.
+
+    Each run is :func:`simulate_sampled` with ``sigma_method`` one of the two
+    ``rules`` and ``**kw``.  Returns ``(dy, rms, tv)``: the largest difference
+    of the two position trajectories (deg) per ``Ts``, and dicts rule -> array
+    of the RMS error over the whole run and of the total variation of v over
+    [t0, end].
+    """
+    if len(rules) != 2 or rules[0] == rules[1]:
+        raise ValueError(f"rules must name two different sigma discretisations, got {rules!r}")
+    Ts_grid = np.atleast_1d(np.asarray(Ts_grid, dtype=float))
+    dy, rms, tv = [], {m: [] for m in rules}, {m: [] for m in rules}
+    for Ts in Ts_grid:
+        r = {m: simulate_sampled(scheme, float(Ts), sigma_method=m, **kw) for m in rules}
+        dy.append(np.max(np.abs(r[rules[0]].y - r[rules[1]].y)))
+        for m, x in r.items():
+            t1 = x.t[-1]
+            rms[m].append(x.rms(0, t1))
+            tv[m].append(x.total_variation(t0, t1))
+    return np.array(dy), {m: np.array(v) for m, v in rms.items()}, {m: np.array(v) for m, v in tv.items()}
+
+
+def dob_estimate_gap(res: SimResult, t0: float = 1.0) -> float:
+    """Largest gap, after ``t0``, between a digital run's d̂ and an independent sampled DOB fed its y_k and v_k.
+
+    The independent DOB is :func:`ehdob_core.dob.dob_ss` sampled with the
+    zero-order hold at the run's ``Ts`` and driven by the run's position and
+    applied command at the samples: the held-command DOB of the package is
+    exactly that one (gap at rounding level), an emulated one is not.
+    """
+    if res.Ts is None:
+        raise ValueError("res must be a digital run (res.Ts is None: a continuous-time run)")
+    dob_d = ct.sample_system(dob_ss(res.params), res.Ts)
+    k = np.arange(0, len(res.t) - 1, int(round(res.Ts / res.output_step)))     # the samples
+    d_ind = ct.forced_response(dob_d, res.t[k], np.vstack([res.y[k], res.v[k]])).outputs
+    late = res.t[k] >= t0
+    if not np.any(late):
+        raise ValueError(f"no sample at or after t0 = {t0!r} s (the run ends at {res.t[-1]:g} s)")
+    return float(np.max(np.abs(res.d_hat[k] - np.squeeze(d_ind))[late]))
+
+
+__all__ += ["chattering_measures", "sampled_chattering", "growth_per_sample", "compare_sigma_rules",
+            "dob_estimate_gap"]

@@ -134,6 +134,12 @@ KEYWORD_CALLS = {
         "ehdob_core.digital").in_layer_spectral_radius("gsmc", 1e-4, 1.0, **k),
     "digital.critical_boundary_layer": lambda **k: importlib.import_module(
         "ehdob_core.digital").critical_boundary_layer("gsmc", 1e-4, **k),
+    "digital.sampled_chattering": lambda **k: importlib.import_module("ehdob_core.digital").sampled_chattering(
+        "pid", [1e-3], t_final=0.01, **k),
+    "digital.growth_per_sample": lambda **k: importlib.import_module("ehdob_core.digital").growth_per_sample(
+        "pid", 1e-3, 10, **k),
+    "digital.compare_sigma_rules": lambda **k: importlib.import_module("ehdob_core.digital").compare_sigma_rules(
+        "gsmc", [1e-4], t_final=0.01, **k),
     "dob.G_UY": lambda **k: eh.dob.G_UY(**k),
     "dob.G_DY": lambda **k: eh.dob.G_DY(**k),
     "frames.FrameSet.index_of": lambda **k: _fs().index_of(tau=0.01, **k),

@@ -1,0 +1,78 @@
+"""Numerics moved out of chapters 06, 09 and 10 into the package, anchored on independent facts."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ehdob_core as eh
+from ehdob_core import digital as dg
+
+TC_PID = eh.critical_sample_time("pid")
+TC_GSMC = eh.critical_sample_time("dob+gsmc")
+
+
+# --------------------------------------------------------------------------- chapter 06: digital.py
+def test_chattering_measures_of_a_digital_relay():
+    Ts = 2e-5
+    r = eh.simulate("dob+gsmc", 0.3, Ts=Ts)
+    rate, tv, amp, rms = dg.chattering_measures(r, 0.1)
+    assert 0 < rate * Ts <= 1 + 1e-9                       # a sampled relay switches at most once a sample
+    w = r.w[r.t >= 0.1]
+    assert rate == pytest.approx(np.count_nonzero(np.diff(np.sign(w))) / (r.t[-1] - 0.1), rel=0.05)
+    assert tv == pytest.approx(np.sum(np.abs(np.diff(r.v[r.t >= 0.1]))), rel=0.05)
+    e = r.e[r.t >= 0.1]
+    assert rms == pytest.approx(np.sqrt(np.mean(e ** 2)), rel=0.05)
+    assert 0 < amp < np.max(np.abs(r.v))
+    with pytest.raises(ValueError, match="t1 > t0"):
+        dg.chattering_measures(r, 0.3, 0.2)
+
+
+def test_sampled_chattering_sweeps_the_sample_time():
+    Ts = np.array([1e-5, 4e-5])
+    ch = dg.sampled_chattering("dob+gsmc", Ts, t0=0.1, t_final=0.3)
+    assert set(ch) == {"rate", "tv", "amp", "rms"} and all(v.shape == (2,) for v in ch.values())
+    assert np.all(ch["rate"] * Ts <= 1 + 1e-9)
+    assert ch["rms"][1] == pytest.approx(eh.simulate("dob+gsmc", 0.3, Ts=4e-5).rms(0.1, 0.3), rel=1e-12)
+    with pytest.raises(ValueError, match="Ts_grid"):
+        dg.sampled_chattering("dob+gsmc", [0.0])
+    with pytest.raises(TypeError, match="bogus"):
+        dg.sampled_chattering("dob+gsmc", [1e-5], bogus=1)
+
+
+@pytest.mark.parametrize("scheme, Tc, n", [("pid", TC_PID, 6000), ("dob+gsmc", TC_GSMC, 400)])
+def test_growth_per_sample_above_tc_is_the_spectral_radius(scheme, Tc, n):
+    Ts = 1.01 * Tc
+    rho = eh.sampled_spectral_radius(scheme, Ts)           # an eigenvalue: no simulation
+    assert abs(dg.growth_per_sample(scheme, Ts, n) - rho) < 1e-3 * (rho - 1) + 1e-6
+
+
+def test_growth_per_sample_below_tc_decays_and_checks_its_arguments():
+    assert dg.growth_per_sample("pid", 0.5 * TC_PID, 2000) < 1
+    with pytest.raises(ValueError, match="n_samples"):
+        dg.growth_per_sample("pid", 1e-3, 3)
+    with pytest.raises(ValueError, match="state"):
+        dg.growth_per_sample("pid", 1e-3, 100, state=99)
+
+
+def test_compare_sigma_rules_zoh_is_euler_and_tustin_differs():
+    Ts = [2e-5]
+    dy, rms, tv = dg.compare_sigma_rules("dob+gsmc", Ts, ("euler", "zoh"), t0=0.05, t_final=0.1)
+    assert dy[0] == 0.0 and rms["euler"][0] == rms["zoh"][0]    # the ZOH of an integrator is forward Euler
+    dy, rms, tv = dg.compare_sigma_rules("dob+gsmc", Ts, t0=0.05, t_final=0.1)
+    assert 0 < dy[0] < 1e-2 and set(rms) == set(tv) == {"euler", "tustin"}
+    r = dg.simulate_sampled("dob+gsmc", 2e-5, 0.1, sigma_method="tustin")
+    assert tv["tustin"][0] == r.total_variation(0.05, r.t[-1])
+    with pytest.raises(ValueError, match="two different"):
+        dg.compare_sigma_rules("dob+gsmc", Ts, ("euler", "euler"))
+
+
+def test_dob_estimate_gap_held_command_is_the_sampled_dob():
+    held = eh.simulate("pid+dob", 1.2, Ts=1e-3)
+    emul = eh.simulate("pid+dob", 1.2, Ts=1e-3, dob_discretisation="emulation")
+    # the held-command DOB is the ZOH-sampled Eq. (3) (once the independent one's zero start has died out)
+    assert dg.dob_estimate_gap(held, 1.0) < 1e-9 < 1e-4 < dg.dob_estimate_gap(held, 0.0)
+    assert dg.dob_estimate_gap(emul, 1.0) > 1e-3
+    with pytest.raises(ValueError, match="digital run"):
+        dg.dob_estimate_gap(eh.simulate("pid+dob", 0.1), 0.0)
+    with pytest.raises(ValueError, match="no sample"):
+        dg.dob_estimate_gap(held, 5.0)
