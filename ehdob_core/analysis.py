@@ -236,3 +236,33 @@ def gain_design_metrics(k, params: PaperParams = PAPER, window=(0.0, 2.0), schem
 
 
 __all__ += ["filtered_derivative_limit", "gain_design_metrics"]
+
+
+# --------------------------------------------------------------------------- chattering against accuracy (chapter 09)
+def accuracy_and_chattering(res, t0: float = 1.0, t1: float = 2.0) -> tuple[float, float]:
+    """(RMS tracking error [deg], total variation of v [V]) of a run over [t0, t1].
+
+    ``t1`` is clipped to the end of the run (a shorter run is measured to its end).
+    """
+    t1 = min(t1, float(res.t[-1]))
+    if not t1 > t0:
+        raise ValueError(f"the window needs t0 < t1 (t1 clipped to the run's end), got t0 = {t0!r}, t1 = {t1!r}")
+    return res.rms(t0, t1), res.total_variation(t0, t1)
+
+
+def boundary_layer_sweep(phis, scheme: str = "dob+gsmc", window=(1.0, 2.0), **kw) -> np.ndarray:
+    """:func:`accuracy_and_chattering` of ``scheme`` with the switch ``sat(s/φ)`` for every φ of ``phis``.
+
+    Each run is :func:`ehdob_core.simulate` with ``switch="sat"``, ``phi=φ``
+    and ``**kw`` (its other keywords: ``params``, ``Ts``, ``t_final``, ...).
+    Returns an array of shape (len(phis), 2): RMS error (deg) and total
+    variation of v (V) over ``window``.
+    """
+    phis = np.atleast_1d(np.asarray(phis, dtype=float))
+    if phis.size == 0 or not np.all(phis > 0):
+        raise ValueError(f"phis must hold layer widths > 0 (deg), got {phis!r}")
+    return np.array([accuracy_and_chattering(simulate(scheme, switch="sat", phi=float(f), **kw), *window)
+                     for f in phis])
+
+
+__all__ += ["accuracy_and_chattering", "boundary_layer_sweep"]

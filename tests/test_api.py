@@ -121,6 +121,8 @@ KEYWORD_CALLS = {
         "ehdob_core.analysis").slowest_observer_scale("pid", 1.0, t_final=0.01, window=(0, 0.01), **k),
     "analysis.fastest_equal_poles": lambda **k: importlib.import_module("ehdob_core.analysis").fastest_equal_poles(
         10.0, 50.0, 100.0, window=(0.0, 0.01), **k),
+    "analysis.boundary_layer_sweep": lambda **k: importlib.import_module("ehdob_core.analysis").boundary_layer_sweep(
+        [1.0], t_final=0.01, window=(0.0, 0.01), **k),
     "digital.sampled_loop": lambda **k: importlib.import_module("ehdob_core.digital").sampled_loop("pid", 1e-3, **k),
     "digital.spectral_radius": lambda **k: importlib.import_module("ehdob_core.digital").spectral_radius("pid", 1e-3, **k),
     "digital.critical_sample_time": lambda **k: importlib.import_module("ehdob_core.digital").critical_sample_time("pid", **k),

@@ -76,3 +76,29 @@ def test_dob_estimate_gap_held_command_is_the_sampled_dob():
         dg.dob_estimate_gap(eh.simulate("pid+dob", 0.1), 0.0)
     with pytest.raises(ValueError, match="no sample"):
         dg.dob_estimate_gap(held, 5.0)
+
+
+# --------------------------------------------------------------------------- chapter 09: analysis.py
+from ehdob_core import analysis  # noqa: E402
+
+
+def test_accuracy_and_chattering_by_hand_and_clipped_window():
+    r = eh.simulate("dob+gsmc", 0.5)
+    m = (r.t >= 0.2) & (r.t <= 0.5)
+    rms, tv = analysis.accuracy_and_chattering(r, 0.2, 2.0)          # clipped to the run's end, 0.5 s
+    assert rms == pytest.approx(np.sqrt(np.mean(r.e[m] ** 2)), rel=0.02)
+    assert tv == pytest.approx(np.sum(np.abs(np.diff(r.v[m]))), rel=0.02)
+    with pytest.raises(ValueError, match="t0 < t1"):
+        analysis.accuracy_and_chattering(r, 1.0, 2.0)
+
+
+def test_boundary_layer_sweep_thin_layer_is_the_relay_thick_one_is_smooth():
+    out = analysis.boundary_layer_sweep([1e-5, 1e4], t_final=1.2, window=(1.0, 1.2))    # sliding by 1 s
+    relay = analysis.accuracy_and_chattering(eh.simulate("dob+gsmc", 1.2), 1.0, 1.2)
+    assert out.shape == (2, 2)
+    assert out[0, 0] == pytest.approx(relay[0], rel=1e-3) and out[0, 1] == pytest.approx(relay[1], rel=0.01)
+    assert out[1, 1] < 0.1 * relay[1]                      # a thick layer: no chattering
+    with pytest.raises(ValueError, match="phis"):
+        analysis.boundary_layer_sweep([0.0])
+    with pytest.raises(TypeError, match="bogus"):
+        analysis.boundary_layer_sweep([1.0], bogus=1)
