@@ -266,3 +266,42 @@ def boundary_layer_sweep(phis, scheme: str = "dob+gsmc", window=(1.0, 2.0), **kw
 
 
 __all__ += ["accuracy_and_chattering", "boundary_layer_sweep"]
+
+
+# --------------------------------------------------------------------------- measuring the state (chapter 10)
+def differentiator_max_real_part(scheme: str, omega_f, params: PaperParams = PAPER, load: str = "paper"):
+    """max Re λ (1/s) of the loop with a state-variable filter of bandwidth ``omega_f`` (switching frozen).
+
+    The real part of :func:`critical_eigenvalue` with
+    :func:`differentiator_options`; the loop is stable where it is negative.
+    A scalar ``omega_f`` gives a float, an array an array of the same shape.
+    """
+    wf = np.asarray(omega_f, dtype=float)
+    if not np.all(wf > 0):
+        raise ValueError(f"omega_f must be > 0 (rad/s), got {omega_f!r}")
+    out = np.array([critical_eigenvalue(scheme, params, load, **differentiator_options(float(w))).real
+                    for w in wf.ravel()]).reshape(wf.shape)
+    return float(out) if out.ndim == 0 else out
+
+
+def noise_sweep(scheme: str, sigmas, window=(1.0, 2.0), t0: float = 0.5, seed: int = 1, t_final: float = 2.0,
+                **kw) -> dict:
+    """Runs of ``scheme`` with position noise of every std of ``sigmas`` (deg), and the same run without.
+
+    Each run is :func:`ehdob_core.simulate` with ``noise_std=σ``, ``seed`` and
+    ``**kw`` (the estimator's and the other keywords).  Returns a dict:
+    ``clean`` (the run without noise), and arrays over ``sigmas`` of ``rms``
+    (RMS error over ``window``, deg), ``tv`` (total variation of v over
+    ``window``, V) and ``vn`` (:func:`noise_std` of v from ``t0`` on, V).
+    """
+    sigmas = np.atleast_1d(np.asarray(sigmas, dtype=float))
+    if sigmas.size == 0 or not np.all(sigmas > 0):
+        raise ValueError(f"sigmas must hold noise standard deviations > 0 (deg), got {sigmas!r}")
+    clean = simulate(scheme, t_final, **kw)
+    noisy = [simulate(scheme, t_final, noise_std=float(sg), seed=seed, **kw) for sg in sigmas]
+    return dict(clean=clean, rms=np.array([r.rms(*window) for r in noisy]),
+                tv=np.array([r.total_variation(*window) for r in noisy]),
+                vn=np.array([noise_std(r, clean, "v", t0) for r in noisy]))
+
+
+__all__ += ["differentiator_max_real_part", "noise_sweep"]

@@ -123,6 +123,8 @@ KEYWORD_CALLS = {
         10.0, 50.0, 100.0, window=(0.0, 0.01), **k),
     "analysis.boundary_layer_sweep": lambda **k: importlib.import_module("ehdob_core.analysis").boundary_layer_sweep(
         [1.0], t_final=0.01, window=(0.0, 0.01), **k),
+    "analysis.noise_sweep": lambda **k: importlib.import_module("ehdob_core.analysis").noise_sweep(
+        "pid", [1e-3], (0.0, 0.01), t0=0.0, t_final=0.01, **k),
     "digital.sampled_loop": lambda **k: importlib.import_module("ehdob_core.digital").sampled_loop("pid", 1e-3, **k),
     "digital.spectral_radius": lambda **k: importlib.import_module("ehdob_core.digital").spectral_radius("pid", 1e-3, **k),
     "digital.critical_sample_time": lambda **k: importlib.import_module("ehdob_core.digital").critical_sample_time("pid", **k),

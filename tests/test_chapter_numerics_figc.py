@@ -102,3 +102,27 @@ def test_boundary_layer_sweep_thin_layer_is_the_relay_thick_one_is_smooth():
         analysis.boundary_layer_sweep([0.0])
     with pytest.raises(TypeError, match="bogus"):
         analysis.boundary_layer_sweep([1.0], bogus=1)
+
+
+# --------------------------------------------------------------------------- chapter 10: analysis.py
+def test_differentiator_max_real_part_scalar_array_and_limit():
+    wf_star = analysis.differentiator_limit("pid")          # brentq on the sign change
+    lo, hi = analysis.differentiator_max_real_part("pid", np.array([0.99, 1.01]) * wf_star)
+    assert lo > 0 > hi
+    x = analysis.differentiator_max_real_part("pid", 1e5)
+    assert isinstance(x, float)
+    # far above the limit the filter is transparent: the exact-state loop's slowest eigenvalue
+    assert x == pytest.approx(eh.closed_loop_poles("pid").real.max(), rel=0.01)
+    with pytest.raises(ValueError, match="omega_f"):
+        analysis.differentiator_max_real_part("pid", 0.0)
+
+
+def test_noise_sweep_scales_with_sigma_in_a_linear_loop():
+    sig = np.array([1e-4, 1e-3])
+    d = analysis.noise_sweep("pid", sig, (0.2, 0.4), t0=0.2, seed=1, t_final=0.4, load="linear")
+    assert set(d) == {"clean", "rms", "tv", "vn"} and d["vn"].shape == (2,)
+    # linear loop, same seed: the noise part of v is proportional to sigma_n
+    assert d["vn"][1] / d["vn"][0] == pytest.approx(10.0, rel=1e-6)
+    assert d["vn"][0] / sig[0] == pytest.approx(analysis.noise_gain("pid", "v", load="linear"), rel=0.15)
+    with pytest.raises(ValueError, match="sigmas"):
+        analysis.noise_sweep("pid", [0.0])
