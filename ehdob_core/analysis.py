@@ -356,3 +356,72 @@ def lqr_within_limit(v_limit: float, lo: float = 10.0, hi: float = 1e5, Q_rest=(
 
 __all__ += ["TRACKING_MEASURES", "tracking_measures", "ranking_by_measure", "gain_comparison_table",
             "friction_break_even", "lqr_within_limit"]
+
+
+# --------------------------------------------------------------------------- chattering against accuracy (chapter 09)
+def accuracy_and_chattering(res, t0: float = 1.0, t1: float = 2.0) -> tuple[float, float]:
+    """(RMS tracking error [deg], total variation of v [V]) of a run over [t0, t1].
+
+    ``t1`` is clipped to the end of the run (a shorter run is measured to its end).
+    """
+    t1 = min(t1, float(res.t[-1]))
+    if not t1 > t0:
+        raise ValueError(f"the window needs t0 < t1 (t1 clipped to the run's end), got t0 = {t0!r}, t1 = {t1!r}")
+    return res.rms(t0, t1), res.total_variation(t0, t1)
+
+
+def boundary_layer_sweep(phis, scheme: str = "dob+gsmc", window=(1.0, 2.0), **kw) -> np.ndarray:
+    """:func:`accuracy_and_chattering` of ``scheme`` with the switch ``sat(s/φ)`` for every φ of ``phis``.
+
+    Each run is :func:`ehdob_core.simulate` with ``switch="sat"``, ``phi=φ``
+    and ``**kw`` (its other keywords: ``params``, ``Ts``, ``t_final``, ...).
+    Returns an array of shape (len(phis), 2): RMS error (deg) and total
+    variation of v (V) over ``window``.
+    """
+    phis = np.atleast_1d(np.asarray(phis, dtype=float))
+    if phis.size == 0 or not np.all(phis > 0):
+        raise ValueError(f"phis must hold layer widths > 0 (deg), got {phis!r}")
+    return np.array([accuracy_and_chattering(simulate(scheme, switch="sat", phi=float(f), **kw), *window)
+                     for f in phis])
+
+
+__all__ += ["accuracy_and_chattering", "boundary_layer_sweep"]
+
+
+# --------------------------------------------------------------------------- measuring the state (chapter 10)
+def differentiator_max_real_part(scheme: str, omega_f, params: PaperParams = PAPER, load: str = "paper"):
+    """max Re λ (1/s) of the loop with a state-variable filter of bandwidth ``omega_f`` (switching frozen).
+
+    The real part of :func:`critical_eigenvalue` with
+    :func:`differentiator_options`; the loop is stable where it is negative.
+    A scalar ``omega_f`` gives a float, an array an array of the same shape.
+    """
+    wf = np.asarray(omega_f, dtype=float)
+    if not np.all(wf > 0):
+        raise ValueError(f"omega_f must be > 0 (rad/s), got {omega_f!r}")
+    out = np.array([critical_eigenvalue(scheme, params, load, **differentiator_options(float(w))).real
+                    for w in wf.ravel()]).reshape(wf.shape)
+    return float(out) if out.ndim == 0 else out
+
+
+def noise_sweep(scheme: str, sigmas, window=(1.0, 2.0), t0: float = 0.5, seed: int = 1, t_final: float = 2.0,
+                **kw) -> dict:
+    """Runs of ``scheme`` with position noise of every std of ``sigmas`` (deg), and the same run without.
+
+    Each run is :func:`ehdob_core.simulate` with ``noise_std=σ``, ``seed`` and
+    ``**kw`` (the estimator's and the other keywords).  Returns a dict:
+    ``clean`` (the run without noise), and arrays over ``sigmas`` of ``rms``
+    (RMS error over ``window``, deg), ``tv`` (total variation of v over
+    ``window``, V) and ``vn`` (:func:`noise_std` of v from ``t0`` on, V).
+    """
+    sigmas = np.atleast_1d(np.asarray(sigmas, dtype=float))
+    if sigmas.size == 0 or not np.all(sigmas > 0):
+        raise ValueError(f"sigmas must hold noise standard deviations > 0 (deg), got {sigmas!r}")
+    clean = simulate(scheme, t_final, **kw)
+    noisy = [simulate(scheme, t_final, noise_std=float(sg), seed=seed, **kw) for sg in sigmas]
+    return dict(clean=clean, rms=np.array([r.rms(*window) for r in noisy]),
+                tv=np.array([r.total_variation(*window) for r in noisy]),
+                vn=np.array([noise_std(r, clean, "v", t0) for r in noisy]))
+
+
+__all__ += ["differentiator_max_real_part", "noise_sweep"]

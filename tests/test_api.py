@@ -129,6 +129,10 @@ KEYWORD_CALLS = {
         (1.0,), ("K_a",), ("pid",), t_final=0.01, window=(0.0, 0.01), **k),
     "analysis.equal_poles_beating": lambda **k: importlib.import_module("ehdob_core.analysis").equal_poles_beating(
         30.0, 70.0, t_final=0.01, **k),
+    "analysis.boundary_layer_sweep": lambda **k: importlib.import_module("ehdob_core.analysis").boundary_layer_sweep(
+        [1.0], t_final=0.01, window=(0.0, 0.01), **k),
+    "analysis.noise_sweep": lambda **k: importlib.import_module("ehdob_core.analysis").noise_sweep(
+        "pid", [1e-3], (0.0, 0.01), t0=0.0, t_final=0.01, **k),
     "digital.sampled_loop": lambda **k: importlib.import_module("ehdob_core.digital").sampled_loop("pid", 1e-3, **k),
     "digital.spectral_radius": lambda **k: importlib.import_module("ehdob_core.digital").spectral_radius("pid", 1e-3, **k),
     "digital.critical_sample_time": lambda **k: importlib.import_module("ehdob_core.digital").critical_sample_time("pid", **k),
@@ -142,6 +146,12 @@ KEYWORD_CALLS = {
         "ehdob_core.digital").in_layer_spectral_radius("gsmc", 1e-4, 1.0, **k),
     "digital.critical_boundary_layer": lambda **k: importlib.import_module(
         "ehdob_core.digital").critical_boundary_layer("gsmc", 1e-4, **k),
+    "digital.sampled_chattering": lambda **k: importlib.import_module("ehdob_core.digital").sampled_chattering(
+        "pid", [1e-3], t_final=0.01, **k),
+    "digital.growth_per_sample": lambda **k: importlib.import_module("ehdob_core.digital").growth_per_sample(
+        "pid", 1e-3, 10, **k),
+    "digital.compare_sigma_rules": lambda **k: importlib.import_module("ehdob_core.digital").compare_sigma_rules(
+        "gsmc", [1e-4], t_final=0.01, **k),
     "dob.G_UY": lambda **k: eh.dob.G_UY(**k),
     "dob.G_DY": lambda **k: eh.dob.G_DY(**k),
     "frames.FrameSet.index_of": lambda **k: _fs().index_of(tau=0.01, **k),
