@@ -36,9 +36,14 @@ from .params import PAPER, PaperParams
 from .plant import plant_ss
 from .simulate import simulate
 
-__all__ = ["observer_options", "differentiator_options", "critical_eigenvalue", "broken_loop", "loop_margins",
-           "noise_gain", "noise_std", "eigenvalue_mismatch", "differentiator_limit", "binomial_filter_limit",
-           "slowest_observer_scale", "fastest_equal_poles"]
+__all__ = [
+    "observer_options", "differentiator_options", "critical_eigenvalue", "broken_loop", "loop_margins",
+    "noise_gain", "noise_std", "eigenvalue_mismatch", "differentiator_limit", "binomial_filter_limit",
+    "slowest_observer_scale", "fastest_equal_poles", "filtered_derivative_limit", "gain_design_metrics",
+    "equal_poles_rms_gap", "equal_poles_beating", "TRACKING_MEASURES", "tracking_measures",
+    "ranking_by_measure", "gain_comparison_table", "friction_break_even", "lqr_within_limit",
+    "accuracy_and_chattering", "boundary_layer_sweep", "differentiator_max_real_part", "noise_sweep",
+]
 
 _RTOL = 4 * np.finfo(float).eps
 
@@ -235,9 +240,6 @@ def gain_design_metrics(k, params: PaperParams = PAPER, window=(0.0, 2.0), schem
                 Tc=critical_sample_time(scheme, p), k3=k[2])
 
 
-__all__ += ["filtered_derivative_limit", "gain_design_metrics"]
-
-
 def equal_poles_rms_gap(omega0: float, other: str = "pid+dob", scheme: str = "dob+gsmc", t_final: float = 2.0,
                         params: PaperParams = PAPER, **sim) -> float:
     """RMS e of ``scheme`` with three sliding poles at −ω₀ minus the RMS e of ``other``, over [0, t_final].
@@ -272,9 +274,6 @@ def equal_poles_beating(lo: float, hi: float, other: str = "pid+dob", scheme: st
         raise ValueError(f"the RMS gap of {scheme} to {other} does not change sign between {lo:g} and {hi:g} "
                          f"({a:.3g}, {b:.3g})")
     return float(scipy.optimize.brentq(gap, lo, hi, xtol=xtol))
-
-
-__all__ += ["equal_poles_rms_gap", "equal_poles_beating"]
 
 
 #: The tracking measures of the better-gains chapter (names as its table prints them).
@@ -354,10 +353,6 @@ def lqr_within_limit(v_limit: float, lo: float = 10.0, hi: float = 1e5, Q_rest=(
     return float(np.exp(scipy.optimize.brentq(excess, np.log(lo), np.log(hi), xtol=xtol)))
 
 
-__all__ += ["TRACKING_MEASURES", "tracking_measures", "ranking_by_measure", "gain_comparison_table",
-            "friction_break_even", "lqr_within_limit"]
-
-
 # --------------------------------------------------------------------------- chattering against accuracy (chapter 09)
 def accuracy_and_chattering(res, t0: float = 1.0, t1: float = 2.0) -> tuple[float, float]:
     """(RMS tracking error [deg], total variation of v [V]) of a run over [t0, t1].
@@ -383,9 +378,6 @@ def boundary_layer_sweep(phis, scheme: str = "dob+gsmc", window=(1.0, 2.0), **kw
         raise ValueError(f"phis must hold layer widths > 0 (deg), got {phis!r}")
     return np.array([accuracy_and_chattering(simulate(scheme, switch="sat", phi=float(f), **kw), *window)
                      for f in phis])
-
-
-__all__ += ["accuracy_and_chattering", "boundary_layer_sweep"]
 
 
 # --------------------------------------------------------------------------- measuring the state (chapter 10)
@@ -422,6 +414,3 @@ def noise_sweep(scheme: str, sigmas, window=(1.0, 2.0), t0: float = 0.5, seed: i
     return dict(clean=clean, rms=np.array([r.rms(*window) for r in noisy]),
                 tv=np.array([r.total_variation(*window) for r in noisy]),
                 vn=np.array([noise_std(r, clean, "v", t0) for r in noisy]))
-
-
-__all__ += ["differentiator_max_real_part", "noise_sweep"]

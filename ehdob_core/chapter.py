@@ -31,7 +31,9 @@ import numpy as np
 
 from . import schemes
 
-__all__ = ["setup", "in_kernel", "BOOK_RC", "fmt_complex", "fmt_poles", "fmt_sci", "fmt_us", "show_terms"]
+__all__ = [
+    "setup", "in_kernel", "BOOK_RC", "fmt_complex", "fmt_poles", "fmt_sci", "fmt_us", "show_terms", "table",
+]
 
 #: Matplotlib settings of every figure in the book.
 BOOK_RC = {
@@ -239,6 +241,3 @@ def table(headers, rows, align=None):
         return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
     rule = "|" + "|".join(":---" if a == "l" else "---:" for a in align) + "|"
     return _Padded("\n".join([line(headers), rule, *map(line, rows)]) + "\n")
-
-
-__all__ += ["table"]

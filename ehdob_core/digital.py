@@ -28,10 +28,12 @@ from .params import PAPER, PaperParams
 from .results import SimResult
 from .simulate import simulate
 
-__all__ = ["METHODS", "sampled_controller", "sampled_loop", "spectral_radius", "critical_sample_time",
-           "simulate_sampled", "diverges", "critical_sample_time_by_simulation", "largest_held_offset",
-           "chattering_amplitude",
-           "in_layer_spectral_radius", "critical_boundary_layer"]
+__all__ = [
+    "METHODS", "sampled_controller", "sampled_loop", "spectral_radius", "critical_sample_time",
+    "simulate_sampled", "diverges", "critical_sample_time_by_simulation", "largest_held_offset",
+    "chattering_amplitude", "in_layer_spectral_radius", "critical_boundary_layer", "chattering_measures",
+    "sampled_chattering", "growth_per_sample", "compare_sigma_rules", "dob_estimate_gap",
+]
 
 #: Discretisations accepted (those of :func:`control.sample_system` that give a causal controller).
 METHODS = DISCRETISATIONS
@@ -306,7 +308,3 @@ def dob_estimate_gap(res: SimResult, t0: float = 1.0) -> float:
     if not np.any(late):
         raise ValueError(f"no sample at or after t0 = {t0!r} s (the run ends at {res.t[-1]:g} s)")
     return float(np.max(np.abs(res.d_hat[k] - np.squeeze(d_ind))[late]))
-
-
-__all__ += ["chattering_measures", "sampled_chattering", "growth_per_sample", "compare_sigma_rules",
-            "dob_estimate_gap"]

@@ -24,10 +24,10 @@ from .params import PAPER, PaperParams
 from .plant import actual_plant_tf, nominal_plant_tf
 
 __all__ = [
-    "binomial_q_filter", "q_filter", "relative_degree", "is_proper", "q_gn_inverse",
-    "high_frequency_gain", "check_q_properness", "loop_transfer_functions",
-    "G_UY", "G_DY", "dob_ss", "dob_rest_state", "dob_steady_motion_state", "small_gain_margin", "tau_robust_range",
-    "friction_residual", "inner_loop_poles",
+    "binomial_q_filter", "q_filter", "relative_degree", "is_proper", "q_gn_inverse", "high_frequency_gain",
+    "check_q_properness", "loop_transfer_functions", "G_UY", "G_DY", "dob_ss", "dob_rest_state",
+    "dob_steady_motion_state", "small_gain_margin", "tau_robust_range", "friction_residual",
+    "inner_loop_poles", "friction_spikes", "disturbance_gains", "tau_stability_scan",
 ]
 
 
@@ -379,6 +379,3 @@ def tau_stability_scan(params: PaperParams = PAPER, taus=None) -> tuple[np.ndarr
     fails = taus[tau_robust_range(params, taus)[1] >= 1]
     unstable = np.array([t_ for t_ in taus if inner_loop_poles(params.replace(tau=float(t_)))[0].real.max() > 0])
     return fails, unstable
-
-
-__all__ += ["friction_spikes", "disturbance_gains", "tau_stability_scan"]

@@ -29,10 +29,10 @@ from .plant import companion_matrices
 from .reference import SineReference
 
 __all__ = [
-    "SWITCH_MODES", "nominal_state_matrices", "feedforward_gain", "closed_loop_matrix",
-    "switching_function", "switch_value", "control_law", "Theorem1Check", "check_theorem1",
-    "require_theorem1", "PAPER_LQR_Q", "lqr_gain", "place_gain", "sliding_error_response", "gsmc_ss",
-    "CONTROLLER_INPUTS", "initial_control", "equal_pole_gain",
+    "SWITCH_MODES", "nominal_state_matrices", "feedforward_gain", "closed_loop_matrix", "switching_function",
+    "switch_value", "control_law", "Theorem1Check", "check_theorem1", "require_theorem1", "PAPER_LQR_Q",
+    "lqr_gain", "place_gain", "sliding_error_response", "gsmc_ss", "CONTROLLER_INPUTS", "initial_control",
+    "equal_pole_gain", "lqr_variant", "slow_pole", "fit_lqr_weights", "as_gain", "uses_k", "equal_pole_kick",
 ]
 
 #: How sgn(s) of Eq. (10) is realised: the ideal relay, a boundary layer
@@ -332,9 +332,6 @@ def fit_lqr_weights(k, params: PaperParams = PAPER, q1: float = 0.1, start=(1e-3
     return float(q2), float(q3)
 
 
-__all__ += ["lqr_variant", "slow_pole", "fit_lqr_weights"]
-
-
 def as_gain(k) -> tuple[float, float, float]:
     """A sliding gain k = [k1, k2, k3] of Eq. (10) as the tuple of floats ``PaperParams(k=...)`` stores."""
     k = tuple(float(x) for x in np.asarray(k, float).ravel())
@@ -355,6 +352,3 @@ def equal_pole_kick(params: PaperParams = PAPER, omega0: float = 100.0) -> float
     :func:`initial_control` with k = :func:`equal_pole_gain` (ω₀).
     """
     return initial_control(params, equal_pole_gain(params, omega0))
-
-
-__all__ += ["as_gain", "uses_k", "equal_pole_kick"]

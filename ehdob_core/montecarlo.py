@@ -24,8 +24,12 @@ from .dob import q_filter, small_gain_margin
 from .plant import actual_plant_tf, nominal_plant_tf
 from .simulate import SimulationDiverged, simulate, single_blas_thread
 
-__all__ = ["UNCERTAIN", "LOADS", "DEFAULT_SPREAD", "FRICTION_TO_ZERO_SPREAD", "OK", "UNSTABLE", "DIVERGED", "STATUS_NAMES", "draw_factors",
-           "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult", "run_monte_carlo"]
+__all__ = [
+    "UNCERTAIN", "LOADS", "DEFAULT_SPREAD", "FRICTION_TO_ZERO_SPREAD", "OK", "UNSTABLE", "DIVERGED",
+    "STATUS_NAMES", "draw_factors", "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult",
+    "run_monte_carlo", "summary_table", "relative_spread", "parameter_sweeps", "small_gain_counts",
+    "bootstrap_se",
+]
 
 #: The plant and load parameters that are uncertain (the controllers keep the nominal model).
 UNCERTAIN = ("K_a", "omega_h", "xi_h", "M_f0", "J", "K_d", "K_p")
@@ -346,6 +350,3 @@ def bootstrap_se(values, sizes, n_boot: int = 2000, rng=None) -> dict[int, tuple
         boot = x[rng.integers(0, x.size, size=(int(n_boot), int(n)))]
         out[int(n)] = (float(np.std(np.median(boot, axis=1))), float(np.std(np.percentile(boot, 95, axis=1))))
     return out
-
-
-__all__ += ["summary_table", "relative_spread", "parameter_sweeps", "small_gain_counts", "bootstrap_se"]

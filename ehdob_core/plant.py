@@ -26,7 +26,8 @@ from .params import PAPER, PaperParams
 
 __all__ = [
     "LOAD_MODELS", "LOAD_SIGNS", "plant_tf", "plant_ss", "actual_plant_tf", "nominal_plant_tf",
-    "companion_matrices", "load_torques", "equivalent_disturbance", "load_coefficients",
+    "companion_matrices", "load_torques", "equivalent_disturbance", "load_coefficients", "velocity_tf",
+    "model_error", "model_error_by_parameter",
 ]
 
 DEG2RAD = np.pi / 180.0
@@ -226,6 +227,3 @@ def model_error_by_parameter(omega, params: PaperParams = PAPER, names=("K_a", "
         raise ValueError(f"names must be a non-empty selection of {allowed}, got {tuple(names)!r}")
     base = params.nominal_as_actual()
     return {n: np.abs(model_error(omega, base.replace(**{n: getattr(params, n)}))) for n in names}
-
-
-__all__ += ["velocity_tf", "model_error", "model_error_by_parameter"]

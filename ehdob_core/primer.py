@@ -69,10 +69,10 @@ import numpy as np
 from scipy.linalg import expm
 
 __all__ = [
-    "PrimerResult", "simulate", "switching_value", "reaching_time", "reaching_time_bound",
-    "reaching_eta", "sliding_motion", "equivalent_control", "boundary_layer_bound",
-    "quasi_sliding_band", "unmatched_offset", "integral_surface_gain", "phase_portrait",
-    "frame_slider_html", "boundary_layer_slider", "figure_png", "fmt",
+    "PrimerResult", "simulate", "switching_value", "reaching_time", "reaching_time_bound", "reaching_eta",
+    "sliding_motion", "equivalent_control", "boundary_layer_bound", "quasi_sliding_band", "unmatched_offset",
+    "integral_surface_gain", "phase_portrait", "frame_slider_html", "boundary_layer_slider", "figure_png",
+    "fmt", "sample_time_sweep",
 ]
 
 SWITCHES = ("sgn", "sat", "eq")
@@ -671,6 +671,3 @@ def sample_time_sweep(Ts_list, x0=(2.0, 0.0), *, c: float = 1.0, q: float = 1.0,
     for T in Ts_list:
         _check_positive("Ts", T)
     return {T: simulate(tuple(x0), c=c, q=q, d=d, Ts=T, h=T / substeps, t_final=t_final) for T in Ts_list}
-
-
-__all__ += ["sample_time_sweep"]

@@ -48,17 +48,17 @@ from .simulate import simulate as _pkg_simulate
 from .simulate import critical_sample_time, sampled_poles, sampled_spectral_radius   # re-exported
 
 __all__ = [
-    "PAPER_SCHEMES", "PAPER_WINDOWS", "LABELS", "DEFAULT_TS", "TABLE_COLUMNS",
-    "cached_run", "simulate", "clear_cache", "sampled_poles", "sampled_spectral_radius", "critical_sample_time",
-    "matched_x0", "initial_error", "default_windows", "run_paper_scenario",
-    "error_table", "table_markdown", "table_csv", "read_table_csv", "Table", "markdown_table_html",
-    "scenario_facts", "sliding_prediction", "theorem1_margin", "verdict", "ranking_holds",
-    "Variant", "variants", "variants_rows", "variants_markdown", "PAPER_LQR_WEIGHTS", "lqr_scan",
-    "lqr_within_limit", "lqr_scan_markdown",
-    "deadbeat_phi", "chattering", "chattering_rows", "chattering_markdown",
-    "figure2", "figure3", "figure4", "write_outputs", "HEADLINE_T_FINAL", "HEADLINE_DIGITAL", "headline_numbers",
-    "sliding_band", "sliding_fraction", "surface_return_time", "nominal_residual", "error_decomposition",
-    "LOAD_READINGS", "load_readings", "load_readings_markdown",
+    "PAPER_SCHEMES", "PAPER_WINDOWS", "LABELS", "DEFAULT_TS", "TABLE_COLUMNS", "cached_run", "simulate",
+    "clear_cache", "sampled_poles", "sampled_spectral_radius", "critical_sample_time", "matched_x0",
+    "initial_error", "default_windows", "run_paper_scenario", "error_table", "table_markdown", "table_csv",
+    "read_table_csv", "Table", "markdown_table_html", "scenario_facts", "sliding_prediction",
+    "theorem1_margin", "verdict", "ranking_holds", "Variant", "variants", "variants_rows",
+    "variants_markdown", "PAPER_LQR_WEIGHTS", "lqr_scan", "lqr_within_limit", "lqr_scan_markdown",
+    "deadbeat_phi", "chattering", "chattering_rows", "chattering_markdown", "figure2", "figure3", "figure4",
+    "write_outputs", "HEADLINE_T_FINAL", "HEADLINE_DIGITAL", "headline_numbers", "sliding_band",
+    "sliding_fraction", "surface_return_time", "nominal_residual", "error_decomposition", "LOAD_READINGS",
+    "load_readings", "load_readings_markdown", "window_span", "holds_word", "holds_where", "error_table_page",
+    "variants_table_page", "lqr_table_page", "chattering_table_page",
 ]
 
 #: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order (from the registry).
@@ -1157,7 +1157,3 @@ def chattering_table_page(rows: list[dict], h: float, Ts: float):
             "RMS Δv [V]", "max |Δv| [V]"]
     return table(head, [[name(r["key"]), _num(r["rms_e"], 4), _num(r["peak_v"], 2), _num(r["tv_v"], 0),
                          _num(r["switching_rate"], 0), _num(r["hf_rms"], 3), _num(r["hf_peak"], 3)] for r in rows])
-
-
-__all__ += ["window_span", "holds_word", "holds_where", "error_table_page", "variants_table_page", "lqr_table_page",
-            "chattering_table_page"]
