@@ -41,7 +41,7 @@ __all__ = [
     "noise_gain", "noise_std", "eigenvalue_mismatch", "differentiator_limit", "binomial_filter_limit",
     "slowest_observer_scale", "fastest_equal_poles", "filtered_derivative_limit", "gain_design_metrics",
     "equal_poles_rms_gap", "equal_poles_beating", "TRACKING_MEASURES", "tracking_measures",
-    "ranking_by_measure", "gain_comparison_table", "friction_break_even", "lqr_within_limit",
+    "ranking_by_measure", "gain_comparison_table", "friction_break_even", "lqr_weight_for_peak_v",
     "accuracy_and_chattering", "boundary_layer_sweep", "differentiator_max_real_part", "noise_sweep",
 ]
 
@@ -336,9 +336,13 @@ def friction_break_even(lo: float = 0.0, hi: float | None = None, params: PaperP
     return float(scipy.optimize.brentq(lambda m: rms_at("pid", m) - rms_at("pid+dob", m), lo, hi))
 
 
-def lqr_within_limit(v_limit: float, lo: float = 10.0, hi: float = 1e5, Q_rest=(0.0, 0.0), xtol: float = 1e-6,
-                     params: PaperParams = PAPER, window=(0.0, 2.0)) -> float:
-    """The LQR weight q₁ of Q = diag(q₁, *Q_rest) at which DOB+GSMC's peak |v| over ``window`` is ``v_limit``.
+def lqr_weight_for_peak_v(v_limit: float, lo: float = 10.0, hi: float = 1e5, Q_rest=(0.0, 0.0),
+                          xtol: float = 1e-6, params: PaperParams = PAPER, window=(0.0, 2.0)) -> float:
+    """The LQR weight q₁ at which DOB+GSMC's peak |v| over ``window`` is ``v_limit``.
+
+    Q = diag(q₁, q₂, q₃) with (q₂, q₃) = ``Q_rest``, R = 1.  (Not
+    :func:`ehdob_core.reproduce.lqr_within_limit`, which picks the largest
+    admissible weight of a scan.)
 
     brentq on log q₁ in [lo, hi] to ``xtol`` (in log q₁) of the simulated
     peak |v| − v_limit, with k = :func:`ehdob_core.gsmc.lqr_gain`.

@@ -95,8 +95,8 @@ def test_equal_poles_gap_and_root():
         analysis.equal_poles_rms_gap(-1.0)
 
 
-def test_lqr_within_limit_hits_the_limit():
-    q1 = analysis.lqr_within_limit(40.0, 10.0, 1e5, window=(0.0, 0.2))
+def test_lqr_weight_for_peak_v_hits_the_limit():
+    q1 = analysis.lqr_weight_for_peak_v(40.0, 10.0, 1e5, window=(0.0, 0.2))
     k = gsmc.as_gain(gsmc.lqr_gain(PAPER, Q=(q1, 0.0, 0.0)))
     assert np.isclose(eh.simulate("dob+gsmc", 0.2, k=k).max_abs(0, 0.2, signal="v"), 40.0, rtol=1e-4)
 

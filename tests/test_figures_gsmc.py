@@ -59,3 +59,13 @@ def test_lqr_weights_prediction_simulation_and_off_scale_kick():
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert labels[0] == r"$q_1$ = 0.1: slow poles -0.50 ± 0.25j" and labels[-2:] == ["dashed: Eq. (18)", "solid: simulation"]
     assert a1.get_ylabel() == "controller output $v$ [V]" and a0.get_ylabel() == "tracking error [deg]"
+
+
+def test_schemes_in_their_registry_colours_and_weights_in_colours_of_no_scheme():
+    from ehdob_core import plotting, schemes
+
+    fig = figs.sliding_error(_run(1.0), _run(0.5), T, np.exp(-T), _run(2.0))
+    by_label = {l.get_label(): l.get_color() for l in fig.axes[0].lines}
+    assert by_label["DOB+GSMC, $G_p = G_n$, no loads, ideal sliding"] == plotting.color("dob+gsmc")
+    assert by_label["PID, paper scenario"] == plotting.color("pid")
+    assert not set(figs.VARIANT_COLORS) & {s.color for s in schemes.REGISTRY.values()}

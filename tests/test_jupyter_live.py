@@ -190,8 +190,18 @@ return {status: w.sessionContext.session.kernel.status, n: code.length,
 # later change of an <img> in the watched cell (a new src, or a new <img> element)
 _PROBE = """
 if (!window.__ehdobT) {
-  const T = window.__ehdobT = {t0: null, changes: [], cell: null, obs: null};
-  const mark = e => { if (T.cell && T.cell.contains(e.target)) { T.t0 = performance.now(); T.changes = []; } };
+  const T = window.__ehdobT = {t0: null, sent: null, changes: [], cell: null, obs: null};
+  const mark = e => { if (T.cell && T.cell.contains(e.target)) { T.t0 = performance.now(); T.sent = null; T.changes = []; } };
+  // the moment the widget's message leaves for the kernel (the first comm message after the input)
+  const send = WebSocket.prototype.send, dec = new TextDecoder();
+  WebSocket.prototype.send = function (data) {
+    if (T.t0 !== null && T.sent === null) {
+      const txt = typeof data === 'string' ? data : dec.decode(data instanceof ArrayBuffer ? new Uint8Array(data) :
+                  new Uint8Array(data.buffer || new ArrayBuffer(0)));
+      if (txt.includes('comm_msg')) T.sent = performance.now();
+    }
+    return send.apply(this, arguments);
+  };
   window.addEventListener('keydown', mark, true);
   window.addEventListener('pointerup', mark, true);
   window.addEventListener('mouseup', mark, true);
@@ -216,7 +226,7 @@ _LATENCY = """
 const T = window.__ehdobT;
 if (T.t0 === null) return null;
 const after = T.changes.filter(t => t >= T.t0);
-return after.length ? after[0] - T.t0 : null;
+return after.length ? [after[0] - T.t0, T.sent === null ? null : T.sent - T.t0] : null;
 """
 
 # the cells holding live controls next to a figure
@@ -276,7 +286,8 @@ def _wait_new_figure(driver, cell, before: str, what: str) -> float | None:
         if lat is not None:
             try:
                 if _pixels(driver, cell) != before:
-                    return lat
+                    _wait_new_figure.sent_ms = lat[1]        # input -> the widget's message to the kernel
+                    return lat[0]
             except Exception:                      # the old <img> was replaced while we looked
                 pass
         if time.monotonic() > deadline:
@@ -319,6 +330,7 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
         assert driver.execute_script("return document.activeElement === arguments[0];", handle), \
             f"{what}: the key moved the focus away from the slider"
         record.setdefault(label, {}).setdefault("keyboard", []).append(lat)
+        record[label].setdefault("keyboard_sent", []).append(_wait_new_figure.sent_ms)
     track = slider.find_element(By.CSS_SELECTOR, ".noUi-target")
     width = track.size["width"]
     frac = float(handle.get_attribute("aria-valuenow")) - float(handle.get_attribute("aria-valuemin"))
@@ -332,6 +344,7 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
     lat = _wait_new_figure(driver, cell, before_px, what)
     assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
     record.setdefault(label, {}).setdefault("mouse", []).append(lat)
+    record[label].setdefault("mouse_sent", []).append(_wait_new_figure.sent_ms)
 
 
 def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
@@ -350,6 +363,7 @@ def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
     lat = _wait_new_figure(driver, cell, before_px, what)
     assert select.get_attribute("value") != before_v, f"{what}: the selection did not move"
     record.setdefault(label, {}).setdefault("keyboard", []).append(lat)
+    record[label].setdefault("keyboard_sent", []).append(_wait_new_figure.sent_ms)
     before_v, before_px = select.get_attribute("value"), _pixels(driver, cell)
     target = next(i for i, o in enumerate(sel.options) if o.get_attribute("value") != before_v
                   and "unsafe" not in o.text)
@@ -358,6 +372,7 @@ def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
     lat = _wait_new_figure(driver, cell, before_px, what)
     assert select.get_attribute("value") != before_v, f"{what}: the selection did not move"
     record.setdefault(label, {}).setdefault("mouse", []).append(lat)
+    record[label].setdefault("mouse_sent", []).append(_wait_new_figure.sent_ms)
 
 
 def _visible(elements):
@@ -458,10 +473,16 @@ def _record(name, frontend, t_run, record):
     entry = dict(frontend=frontend, run_all_s=round(t_run, 1), load=os.getloadavg(), controls={})
     lines = [f"{name} ({frontend}): Run All {t_run:.1f} s"]
     for label, kinds in record.items():
-        entry["controls"][label] = {k: dict(ms=[round(x, 1) for x in v], median_ms=round(_median(v), 1))
+        # "<kind>_sent": from the input to the widget's message leaving for the kernel (the rest of the
+        # latency is the kernel's update, the reply and the browser showing the new image)
+        entry["controls"][label] = {k: dict(ms=[None if x is None else round(x, 1) for x in v],
+                                            median_ms=None if _median(v) is None else round(_median(v), 1))
                                     for k, v in kinds.items()}
-        lines.append("  " + label + ": " + ", ".join(f"{k} median {_median(v):.0f} ms (n={len(v)})"
-                                                      for k, v in kinds.items()))
+        lines.append("  " + label + ": " + ", ".join(
+            f"{k} median {_median(v):.0f} ms (n={len(v)}"
+            + (f", message sent after {_median(kinds[k + '_sent']):.0f} ms" if _median(kinds.get(k + "_sent", []))
+               is not None else "") + ")"
+            for k, v in kinds.items() if not k.endswith("_sent")))
     TIMINGS[name] = entry
     bs.ARTIFACTS.mkdir(parents=True, exist_ok=True)
     out = bs.ARTIFACTS / "jupyter_live.json"

@@ -3,8 +3,9 @@
 Each function draws :class:`~ehdob_core.results.SimResult` runs and the
 prediction of Eq. (18) (:func:`ehdob_core.gsmc.sliding_error_response`) that
 the chapter computed, and returns the figure.  (Fig. 4.3, the GSMC explorer,
-is :func:`ehdob_core.explorers.gsmc_explorer`.)  ``C0``, ``C1``, ... are the
-colours of the book's cycle (:data:`ehdob_core.chapter.BOOK_RC`).
+is :func:`ehdob_core.explorers.gsmc_explorer`.)  A scheme is drawn in its
+registry colour (:func:`ehdob_core.plotting.color`); the LQR weights of
+Fig. 4.2 are not schemes and take colours no scheme uses.
 """
 from __future__ import annotations
 
@@ -12,10 +13,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.lines import Line2D
 
+from .. import plotting
+
 __all__ = ["sliding_error", "lqr_weights"]
 
 #: Colours of the LQR weights of Fig. 4.2, in the order given.
-VARIANT_COLORS = ("C0", "C1", "C2")
+VARIANT_COLORS = ("#D55E00", "#56B4E9", "0.2")     # Okabe-Ito vermillion and sky blue, dark grey: no scheme's
 
 
 def sliding_error(r_paper, r_ideal, t_pred, e_pred, r_pid):
@@ -38,9 +41,10 @@ def sliding_error(r_paper, r_ideal, t_pred, e_pred, r_pid):
     """
     fig, ax = plt.subplots(figsize=(8, 3.8))
     ax.plot(r_paper.t, r_paper.e, color="0.6", lw=0.9, label="DOB+GSMC, paper scenario (loads, $G_p \\neq G_n$, sgn)")
-    ax.plot(r_ideal.t, r_ideal.e, color="C0", lw=2.5, alpha=0.6, label="DOB+GSMC, $G_p = G_n$, no loads, ideal sliding")
-    ax.plot(t_pred, e_pred, "--", color="C3", lw=1.3, label="prediction of Eq. (18)")
-    ax.plot(r_pid.t, r_pid.e, color="C2", lw=0.9, label="PID, paper scenario")
+    ax.plot(r_ideal.t, r_ideal.e, color=plotting.color("dob+gsmc"), lw=2.5, alpha=0.6,
+            label="DOB+GSMC, $G_p = G_n$, no loads, ideal sliding")
+    ax.plot(t_pred, e_pred, "--", color="k", lw=1.3, label="prediction of Eq. (18)")
+    ax.plot(r_pid.t, r_pid.e, color=plotting.color("pid"), lw=0.9, label="PID, paper scenario")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tracking error $e = y_d - y$ [deg]")
