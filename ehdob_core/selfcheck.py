@@ -33,7 +33,9 @@ Examples
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
+import importlib.resources
 import math
 import re
 from dataclasses import dataclass, field
@@ -219,6 +221,18 @@ def _small_gain(**changes) -> float:
     return small_gain_margin(_paper().replace(**changes) if changes else _paper())
 
 
+def _small_gain_at_check_tau() -> float:
+    return _small_gain(tau=CHECK_TAU_SMALL_GAIN)
+
+
+#: The mismatch question's actual hydraulic frequency, rad/s (the paper's: 95).
+MISMATCH_CHECK_OMEGA_H = 50.0
+
+
+def _small_gain_at_omega_h_50() -> float:
+    return _small_gain(omega_h=MISMATCH_CHECK_OMEGA_H)
+
+
 def _half_k3():
     """The paper's parameters with k3 halved (the GSMC, going-digital and measuring chapters print the paper's k)."""
     P = _paper()
@@ -309,168 +323,52 @@ def _primer_reaching_time() -> float:
 
 
 # ----------------------------------------------------------------------------- the registry
-_LIST = [
-    Question(
-        "ch01-model-error-dc", "01",
-        prompt=r"The nominal model $G_n$ of Eq. (6) and the actual plant $G_p$ of Eq. (1) differ. Suppose the "
-               r"actual valve gain were $K_a$ = 20 deg/(s·V) instead of the paper's 18.5, all else as in the paper. "
-               r"What is the model error at low frequency, $\Delta(0) = G_p(0)/G_n(0) - 1$ "
-               r"(both have the integrator; compare $sG_p$ and $sG_n$ at $s = 0$), in per cent?",
-        unit="%", compute=_model_error_dc_percent, rel_tol=0.02,
-        hint=r"$\lim_{s\to0} sG(s) = K$ for $G = K/(s(s^2/\omega^2 + 2\xi s/\omega + 1))$: only the gains matter.",
-        answer=r"$\Delta(0) = K_a/K_{an} - 1$ = {value} %.",
-        why_tolerance="2 %: a reader rounding K_a/K_an to three digits is inside",
-    ),
-    Question(
-        "ch01-friction-drift", "01",
-        prompt=r"Without any controller, a constant Coulomb friction torque $M_{f0}$ acts on the plant as the "
-               r"input disturbance $d = -M_{f0}/K_t$. For a lighter friction, $M_{f0}$ = 1.2 N·m (the paper's: 3 N·m), "
-               r"how fast (the magnitude of the steady speed) does the angle drift, in deg/s?",
-        unit="deg/s", compute=_friction_drift_speed, rel_tol=0.02,
-        hint=r"A constant input $u$ makes Eq. (1) turn at the speed $K_a u$ (the velocity gain).",
-        answer=r"$K_a M_{f0}/K_t$ = {value} deg/s (in magnitude; against the motion).",
-        why_tolerance="2 %: three-digit arithmetic",
-    ),
-    Question(
-        "ch02-q-bandwidth", "02",
-        prompt=r"What is the bandwidth of the paper's Q-filter, Eq. (7), with $\tau$ = 0.015 s: the lowest "
-               r"frequency at which $|Q(j\omega)|$ falls 3 dB below its DC gain, in rad/s?",
-        unit="rad/s", compute=_q_bandwidth, rel_tol=0.03,
-        hint=r"$|Q|$ depends on $\tau\omega$ only. Solve $|Q(j\omega)| = 10^{-3/20}$ for the smallest $\omega$, or call "
-             r"`control.bandwidth(dob.q_filter(PAPER.tau))`.",
-        answer=r"{value} rad/s. (The zero at $-1/(4\tau)$ lifts $|Q|$ above 1 before it rolls off.)",
-        why_tolerance="3 %: read off a Bode plot to about a tenth of a decade's grid",
-    ),
-    Question(
-        "ch02-small-gain", "02",
-        prompt=r"Evaluate the small-gain number of the DOB's inner loop, $\|Q\Delta\|_\infty$, "
-               r"for the paper's plant with a slower Q-filter, $\tau$ = 40 ms. (It must be below 1 for robust stability.)",
-        unit="1", compute=lambda: _small_gain(tau=CHECK_TAU_SMALL_GAIN), rel_tol=0.02,
-        hint=r"Evaluate $|Q(j\omega)\,(G_p(j\omega)/G_n(j\omega) - 1)|$ on a dense logarithmic grid "
-             r"around $\omega_h$ and take the maximum (`dob.small_gain_margin`).",
-        answer=r"$\|Q\Delta\|_\infty$ = {value}, far below 1.",
-        why_tolerance="2 %: a coarse frequency grid misses the peak by less",
-    ),
-    Question(
-        "ch03-slow-time-constant", "03",
-        prompt=r"The sliding motion obeys $\dot{\mathbf x}_e = (\mathbf A_n - \mathbf b_n\mathbf k)\mathbf x_e$, "
-               r"Eq. (18). Halve the paper's $k_3$ (keep $k_1$, $k_2$): what is the time constant "
-               r"$-1/\mathrm{Re}\,\lambda$ of the slowest eigenvalue, in s?",
-        unit="s", compute=_slow_time_constant, rel_tol=0.02,
-        hint=r"Build $\mathbf A_n - \mathbf b_n\mathbf k$ (`gsmc.closed_loop_matrix`), take the eigenvalues, "
-             r"and use the pair closest to the imaginary axis.",
-        answer=r"{value} s: the paper's slow pair (damping ratio 0.78) splits into two real poles, the slower "
-               r"one a little faster than the pair's 0.72 s; the very fast real pole halves.",
-        why_tolerance="2 %: three-digit eigenvalues",
-    ),
-    Question(
-        "ch03-lqr-q1", "03",
-        prompt=r"With $R = 1$ the Riccati equation gives $k_1 = \sqrt{q_1}$. Which weight $q_1$ gives "
-               r"$k_1$ = 0.5 V/deg (the paper's: 0.3162)?",
-        unit="1", compute=_lqr_q1, rel_tol=0.01,
-        hint=r"Square $k_1$.",
-        answer=r"$q_1 = k_1^2$ = {value} (the paper's $k_1$ = 0.3162 comes from the round weight 0.1).",
-        why_tolerance="1 %: k1 is printed to four digits",
-        digits=4,
-    ),
-    Question(
-        "ch04-rms-pid-dob", "04",
-        prompt=r"Simulate the paper's scenario (Sec. 4) with PID + DOB for 2 s, but with a faster Q-filter, "
-               r"$\tau$ = 5 ms instead of the paper's 15 ms: what is the RMS of the tracking error "
-               r"$e = y_d - y$ over $0 \le t \le 2$ s, in deg?",
-        unit="deg", compute=_rms_pid_dob, rel_tol=0.03,
-        hint=r"`eh.simulate(\"pid+dob\", 2.0, params=PAPER.replace(tau=0.005)).rms(0, 2)`; by hand: "
-             r"$\sqrt{\frac1N\sum e_i^2}$ over the samples.",
-        answer=r"{value} deg, a little more than with the paper's $\tau$ (the chapter's table): a faster "
-               r"Q-filter does not by itself mean a smaller tracking error.",
-        why_tolerance="3 %: another integrator or sampling of e gives the same to well below 1 %",
-    ),
-    Question(
-        "ch05-small-gain-mismatch", "05",
-        prompt=r"Suppose the actual hydraulic frequency is $\omega_h$ = 50 rad/s instead of 95 rad/s, all else as in "
-               r"the paper. What is $\|Q\Delta\|_\infty$ at the paper's $\tau$? Is the inner loop still "
-               r"guaranteed to be stable?",
-        unit="1", compute=lambda: _small_gain(omega_h=50.0), rel_tol=0.02,
-        hint=r"As in the DOB chapter, with `PAPER.replace(omega_h=50.0)`; compare the result with 1.",
-        answer=r"{value} > 1: the small-gain test no longer guarantees the inner loop's stability at this $\tau$.",
-        why_tolerance="2 %: grid resolution",
-    ),
-    Question(
-        "ch06-critical-sample-time", "06",
-        prompt=r"Halve the paper's $k_3$ (keep $k_1$, $k_2$). What is then the critical sample time $T_c$ of "
-               r"the digital DOB + GSMC loop (zero-order hold), the longest $T_s$ with a spectral radius below 1, "
-               r"in ms?",
-        unit="ms", compute=_critical_sample_time_ms, rel_tol=0.02,
-        hint=r"The fast pole sets it: bisect on the spectral radius of the sampled loop "
-             r"(`eh.critical_sample_time(\"dob+gsmc\", p)` with `p = PAPER.replace(k=...)`), or estimate it "
-             r"from $T_c \approx 2/(K_a\omega_h^2 k_3)$.",
-        answer=r"$T_c$ = {value} ms, about twice the paper's: $T_c$ scales like $1/k_3$.",
-        why_tolerance="2 %: the bisection tolerance is 1e-4; a reader's estimate from the fast pole is not accepted",
-    ),
-    Question(
-        "ch07-unstable-pole", "07",
-        prompt=r"Lower the actual hydraulic frequency to $\omega_h$ = 40 rad/s (the paper's: 95 rad/s). The "
-               r"PID + DOB loop is unstable: what is the largest real part of its closed-loop eigenvalues, in 1/s?",
-        unit="1/s", compute=_unstable_pole_low_omega_h, rel_tol=0.02,
-        hint=r"`eh.closed_loop_poles(\"pid+dob\", PAPER.replace(omega_h=40.0))`, or the roots of "
-             r"$1 + CG_p + Q\Delta = 0$.",
-        answer=r"{value} 1/s > 0: unstable, although the PID alone is stable on this plant.",
-        why_tolerance="2 %: three-digit root",
-    ),
-    Question(
-        "ch08-triple-pole-k1", "08",
-        prompt=r"Place all three eigenvalues of $\mathbf A_n - \mathbf b_n\mathbf k$ at $-100$ rad/s. "
-               r"What is $k_1$?",
-        unit="V/deg", compute=_triple_pole_k1, rel_tol=0.01,
-        hint=r"Match $\det(s\mathbf I - \mathbf A_n + \mathbf b_n\mathbf k)$ with $(s + \omega_0)^3$; "
-             r"the constant term gives $K_{an}\omega_{hn}^2 k_1 = \omega_0^3$.",
-        answer=r"$k_1 = \omega_0^3/(K_{an}\omega_{hn}^2)$ = {value} V/deg.",
-        why_tolerance="1 %: exact formula",
-    ),
-    Question(
-        "ch09-phi-equal-tau", "09",
-        prompt=r"Inside the boundary layer, $s$ obeys a first-order lag with time constant "
-               r"$T_\varphi = \varphi/(\mathbf c\mathbf b_n q)$. For which width $\varphi$ is $T_\varphi$ "
-               r"= 1 ms (paper's $\mathbf c$ and $q$), in deg (the unit of $s$)?",
-        unit="deg", compute=_phi_for_layer_time_constant, rel_tol=0.02,
-        hint=r"$\mathbf c\mathbf b_n$ is the product of the switching-function weights with the input "
-             r"column of Eq. (8); then $\varphi = \mathbf c\mathbf b_n q\,T_\varphi$.",
-        answer=r"$\varphi = \mathbf c\mathbf b_n q\,T_\varphi$ = {value} deg.",
-        why_tolerance="2 %: arithmetic",
-    ),
-    Question(
-        "ch10-omega-f-limit", "10",
-        prompt=r"The GSMC gets $\dot y$ and $\ddot y$ from the state-variable filter "
-               r"$F(s) = \omega_f^3/(s + \omega_f)^3$. With the paper's $k_3$ halved (keep $k_1$, $k_2$), above "
-               r"which bandwidth $\omega_f^*$ is the loop (switching frozen, no DOB) stable, in rad/s?",
-        unit="rad/s", compute=_omega_f_limit_gsmc, rel_tol=0.03,
-        hint=r"Bisect on the sign of the largest real part of the closed-loop eigenvalues "
-             r"(`eh.closed_loop_poles(\"gsmc\", measurement=\"differentiator\", omega_f=...)`) between "
-             r"100 and $10^5$ rad/s; the rule $\omega_f^* \approx \frac98\omega_c$ lands within 2 %.",
-        answer=r"$\omega_f^*$ = {value} rad/s: a smaller $k_3$ means a slower fast pole, which a slower filter "
-               r"can follow.",
-        why_tolerance="3 %: the 9/8 rule of thumb of the chapter is accepted",
-    ),
-    Question(
-        "primer-reaching-time", "primer",
-        prompt=(r"The primer's double integrator $\dot x_1 = x_2$, $\dot x_2 = u + d$ with $|d| \le D$ = {D:g} "
-                r"and its relay on the switching line $s = c x_1 + x_2$, $c$ = {c:g}, $q$ = {q:g}, which makes "
-                r"$\dot s = -q\,\mathrm{{sgn}}(s) + d$, starts at $x(0)$ = ({x1:g}, {x2:g}). "
-                r"What is the longest possible reaching time (worst disturbance), in s?").format(**PRIMER_EXAMPLE),
-        unit="s", compute=_primer_reaching_time, rel_tol=0.02,
-        hint=r"$|s|$ shrinks at least at the rate $q - D$; first compute $s(0)$.",
-        answer=r"$t_r \le |s(0)|/(q - D)$ = {value} s, reached exactly when $d = D\,\mathrm{sgn}(s)$.",
-        why_tolerance="2 %: exact formula",
-    ),
-]
+#: The questions' text (MyST Markdown), one TOML table per question in book order: data, beside this module.
+QUESTIONS_FILE = "selfcheck_questions.toml"
+#: Dicts a question's ``format`` may name: their entries fill the prompt's ``{name}`` fields.
+_FORMATS = {"PRIMER_EXAMPLE": PRIMER_EXAMPLE}
+
+
+def load_questions(text: str) -> dict[str, Question]:
+    """``{id: Question}`` from the TOML text of :data:`QUESTIONS_FILE`, in its order.
+
+    Each table gives the fields of :class:`Question`; ``compute`` names a
+    function of this module (its expected value), ``format`` optionally a dict
+    of :data:`_FORMATS`.  ``ValueError`` for an unknown field, function or
+    format and for a repeated id.
+    """
+    try:
+        import tomllib
+    except ModuleNotFoundError:                       # Python 3.10
+        import tomli as tomllib
+
+    fields = {f.name for f in dataclasses.fields(Question)} | {"format"}
+    out: dict[str, Question] = {}
+    for entry in tomllib.loads(text).get("question", []):
+        entry = dict(entry)
+        qid = entry.get("id", "?")
+        unknown = set(entry) - fields
+        if unknown:
+            raise ValueError(f"self-check question {qid!r}: unknown field(s) {sorted(unknown)}")
+        name = entry.pop("compute", None)
+        compute = globals().get(name) if isinstance(name, str) and name.startswith("_") else None
+        if not callable(compute):
+            raise ValueError(f"self-check question {qid!r}: compute must name a function of "
+                             f"ehdob_core.selfcheck, got {name!r}")
+        fmt = entry.pop("format", None)
+        if fmt is not None:
+            if fmt not in _FORMATS:
+                raise ValueError(f"self-check question {qid!r}: unknown format {fmt!r}; known: {sorted(_FORMATS)}")
+            entry["prompt"] = entry["prompt"].format(**_FORMATS[fmt])
+        if qid in out:
+            raise ValueError(f"duplicate self-check id {qid!r}")
+        out[qid] = Question(compute=compute, **entry)
+    return out
+
 
 #: id -> :class:`Question`, in book order.
-QUESTIONS: dict[str, Question] = {}
-for _q in _LIST:
-    if _q.id in QUESTIONS:
-        raise ValueError(f"duplicate self-check id {_q.id!r}")
-    QUESTIONS[_q.id] = _q
-del _q
+QUESTIONS: dict[str, Question] = load_questions(
+    importlib.resources.files(__package__).joinpath(QUESTIONS_FILE).read_text(encoding="utf-8"))
 
 
 def get(qid: str) -> Question:

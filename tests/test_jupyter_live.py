@@ -190,7 +190,10 @@ return {status: w.sessionContext.session.kernel.status, n: code.length,
 # later change of an <img> in the watched cell (a new src, or a new <img> element)
 _PROBE = """
 if (!window.__ehdobT) {
-  const T = window.__ehdobT = {t0: null, sent: null, changes: [], cell: null, obs: null};
+  const T = window.__ehdobT = {t0: null, sent: null, changes: [], cell: null, obs: null, down: false, dragSends: 0};
+  // comm messages sent while the mouse button is down (a slider that updates while dragging would send them)
+  window.addEventListener('pointerdown', e => { if (T.cell && T.cell.contains(e.target)) { T.down = true; T.dragSends = 0; } }, true);
+  window.addEventListener('pointerup', () => { T.down = false; }, false);
   const mark = e => { if (T.cell && T.cell.contains(e.target)) { T.t0 = performance.now(); T.sent = null; T.changes = []; } };
   // the moment the widget's message leaves for the kernel (the first comm message after the input)
   const send = WebSocket.prototype.send, dec = new TextDecoder();
@@ -199,6 +202,11 @@ if (!window.__ehdobT) {
       const txt = typeof data === 'string' ? data : dec.decode(data instanceof ArrayBuffer ? new Uint8Array(data) :
                   new Uint8Array(data.buffer || new ArrayBuffer(0)));
       if (txt.includes('comm_msg')) T.sent = performance.now();
+    }
+    if (T.down) {
+      const txt = typeof data === 'string' ? data : dec.decode(data instanceof ArrayBuffer ? new Uint8Array(data) :
+                  new Uint8Array(data.buffer || new ArrayBuffer(0)));
+      if (txt.includes('comm_msg')) T.dragSends += 1;
     }
     return send.apply(this, arguments);
   };
@@ -226,7 +234,7 @@ _LATENCY = """
 const T = window.__ehdobT;
 if (T.t0 === null) return null;
 const after = T.changes.filter(t => t >= T.t0);
-return after.length ? [after[0] - T.t0, T.sent === null ? null : T.sent - T.t0] : null;
+return after.length ? [after[0] - T.t0, T.sent === null ? null : T.sent - T.t0, T.dragSends] : null;
 """
 
 # the cells holding live controls next to a figure
@@ -287,6 +295,7 @@ def _wait_new_figure(driver, cell, before: str, what: str) -> float | None:
             try:
                 if _pixels(driver, cell) != before:
                     _wait_new_figure.sent_ms = lat[1]        # input -> the widget's message to the kernel
+                    _wait_new_figure.drag_sends = lat[2]     # messages sent while the button was down
                     return lat[0]
             except Exception:                      # the old <img> was replaced while we looked
                 pass
@@ -345,6 +354,7 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
     assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
     record.setdefault(label, {}).setdefault("mouse", []).append(lat)
     record[label].setdefault("mouse_sent", []).append(_wait_new_figure.sent_ms)
+    record[label].setdefault("mouse_drag_sends", []).append(_wait_new_figure.drag_sends)
 
 
 def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
@@ -482,7 +492,7 @@ def _record(name, frontend, t_run, record):
             f"{k} median {_median(v):.0f} ms (n={len(v)}"
             + (f", message sent after {_median(kinds[k + '_sent']):.0f} ms" if _median(kinds.get(k + "_sent", []))
                is not None else "") + ")"
-            for k, v in kinds.items() if not k.endswith("_sent")))
+            for k, v in kinds.items() if not k.endswith(("_sent", "_sends"))))
     TIMINGS[name] = entry
     bs.ARTIFACTS.mkdir(parents=True, exist_ok=True)
     out = bs.ARTIFACTS / "jupyter_live.json"

@@ -140,7 +140,8 @@ def _open(driver, url):
         texts = driver.execute_script(MARKDOWN_TEXTS_JS)
         return len(texts) > 3 and all(t.strip() for t in texts)
 
-    _wait(driver, rendered, 60, f"every markdown cell rendered at {url}")
+    # generous: on a busy machine (the full suite on two workers) JupyterLab takes over a minute
+    _wait(driver, rendered, 150, f"every markdown cell rendered at {url}")
     time.sleep(1.0)                          # let the MyST renderer finish the last cells
 
 

@@ -18,6 +18,7 @@ import math
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import control as ct
 import numpy as np
@@ -343,3 +344,42 @@ def test_the_results_chapter_check_is_not_the_printed_number_and_its_answer_hold
     q = S.get("ch04-rms-pid-dob")
     assert S.RMS_CHECK_TAU != PAPER.tau
     assert paper_tau < q.expected < 1.1 * paper_tau
+
+
+# --------------------------------------------------------------------------- the questions' file
+_ONE = """
+[[question]]
+id = "ch01-test-question"
+chapter = "01"
+prompt = 'What is $K_a$ with {x:g} added?'
+format = "FMT"
+unit = "deg/(s V)"
+compute = "_model_error_dc_percent"
+rel_tol = 0.02
+hint = 'Add.'
+"""
+
+
+def test_the_questions_file_is_read_in_book_order_with_every_field():
+    text = (Path(S.__file__).with_name(S.QUESTIONS_FILE)).read_text(encoding="utf-8")
+    assert list(S.load_questions(text)) == S.ids()
+    assert S.ids()[0].startswith("ch01") and S.ids()[-1].startswith("primer")
+    for q in S.QUESTIONS.values():
+        assert q.prompt and q.hint and callable(q.compute)
+        assert '\\"' not in q.hint + q.prompt + q.answer        # a literal backslash-quote would show on the page
+    # the primer's prompt is filled from PRIMER_EXAMPLE, the numbers its compute function uses
+    assert f"= ({S.PRIMER_EXAMPLE['x1']:g}, {S.PRIMER_EXAMPLE['x2']:g})" in S.get("primer-reaching-time").prompt
+
+
+def test_a_bad_questions_file_is_refused_with_the_reason(monkeypatch):
+    monkeypatch.setitem(S._FORMATS, "FMT", {"x": 1.5})
+    q = S.load_questions(_ONE)["ch01-test-question"]
+    assert q.prompt == "What is $K_a$ with 1.5 added?" and q.compute is S._model_error_dc_percent
+    with pytest.raises(ValueError, match="unknown field"):
+        S.load_questions(_ONE + 'colour = "red"\n')
+    with pytest.raises(ValueError, match="compute must name a function"):
+        S.load_questions(_ONE.replace('"_model_error_dc_percent"', '"os.system"'))
+    with pytest.raises(ValueError, match="unknown format"):
+        S.load_questions(_ONE.replace('format = "FMT"', 'format = "NOPE"'))
+    with pytest.raises(ValueError, match="duplicate self-check id"):
+        S.load_questions(_ONE + _ONE)

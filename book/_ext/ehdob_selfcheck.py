@@ -17,6 +17,7 @@ typed answer with the same rule as :func:`ehdob_core.selfcheck.judge`.
 from __future__ import annotations
 
 import html
+from pathlib import Path
 
 from docutils import nodes
 from sphinx.application import Sphinx
@@ -43,6 +44,7 @@ class SelfCheck(SphinxDirective):
         except KeyError as exc:
             raise self.error(str(exc.args[0])) from None
         self.env.note_dependency(selfcheck.__file__)
+        self.env.note_dependency(str(Path(selfcheck.__file__).with_name(selfcheck.QUESTIONS_FILE)))
         expected, tolerance = q.expected, q.tolerance
         used = self.env.temp_data.setdefault("ehdob_selfchecks", set())   # temp_data: this document only
         if qid in used:
