@@ -194,12 +194,14 @@ class Explorer:
             self.fig.draw_artist(a)
 
     def _static_texts(self) -> list:
-        """Texts that never change: titles, axis labels, legend labels (:class:`ehdob_core.plotting.TextStamps`).
+        """Texts that never change: titles and legend labels (:class:`ehdob_core.plotting.TextStamps`).
 
         The legends' frames (opaque) and handles are drawn as usual: only their
         labels, on the frame's white, are stamped.
         """
-        out = [t for a in self.fig.axes for t in (a.title, a.xaxis.label, a.yaxis.label) if t.get_text()]
+        # not the axis labels: tick labels of new limits come within a pixel of them, and the stamps
+        # would then fall back to a plain draw (TextStamps' guard) more often than they save
+        out = [a.title for a in self.fig.axes if a.get_title()]
         return out + [t for a in self.fig.axes if a.get_legend() is not None for t in a.get_legend().get_texts()]
 
     def _rgb(self) -> PIL.Image.Image:
@@ -221,7 +223,9 @@ class Explorer:
 
     # -------------------------------------------------------------- widgets
     def _readout_html(self, result) -> str:
-        return f'<div style="font-size:90%;color:#333">{html.escape(result["text"])}</div>'
+        # data-update-ms: the kernel's time for this update (recompute + redraw + PNG), read by the browser test
+        ms = 1e3 * result.get("timing", {}).get("total", 0.0)
+        return f'<div style="font-size:90%;color:#333" data-update-ms="{ms:.1f}">{html.escape(result["text"])}</div>'
 
     @property
     def ui(self):
@@ -242,6 +246,7 @@ class Explorer:
             # the readout (the numbers of this setting) above the figure, where a title would be: it is
             # HTML, not text drawn into the PNG (drawing its glyphs was most of an update's cost)
             self._ui = W.VBox(parts + [self._readout, self._image])
+            self._warm()
             self.update()
         return self._ui
 
@@ -308,6 +313,9 @@ class Explorer:
                                                  "figure responds to any slider position.",
                                             budget_bytes=budget_bytes)
 
+    def _warm(self):
+        """Hook: draw, before the first slider move, backgrounds that a move would otherwise wait for."""
+
     def _prepare_frames(self, axes):
         """Hook: fix axis limits over the grid before the frames are rendered."""
 
@@ -357,6 +365,19 @@ class DobTauExplorer(Explorer):
         self._Gp = np.squeeze(plant.actual_plant_tf(params)(jw))
         self._Gn = np.squeeze(self._G_n_tf(jw))
         super().__init__(dpi=dpi, figsize=figsize, **values)
+
+    def _warm(self):
+        """Draw the background of every frequency axis the τ slider can ask for (three decades of 100/τ).
+
+        A move to a τ whose axis has no background yet costs a full draw with
+        new log-scale tick labels (about 80 ms here, measured); drawn once at
+        display time, every τ move is a blit.
+        """
+        with single_blas_thread():
+            for w_max in sorted({self._w_max(t) for t in sliders.spec("tau").values}):
+                if w_max not in self._backgrounds:
+                    tau = next(t for t in sliders.spec("tau").values if self._w_max(t) == w_max)
+                    self._render(self._compute(tau=tau))
 
     @staticmethod
     def _w_max(tau: float) -> float:

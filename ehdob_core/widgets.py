@@ -264,9 +264,9 @@ class DashboardView:
 
     def _full_draw(self, shown) -> None:
         self._set_legend(shown)
-        # titles, axis labels (mathtext) and the legend's labels from their kept pixels: they never move
-        static = [t for ax in self.axes.values() for t in (ax.title, ax.xaxis.label, ax.yaxis.label)
-                  if t.get_text()] + (self._legend.get_texts() if self._legend else [])
+        # the titles (mathtext) and the legend's labels from their kept pixels: they never move (not the
+        # axis labels: new tick labels come within a pixel of them, and the stamps would fall back)
+        static = [ax.title for ax in self.axes.values()] + (self._legend.get_texts() if self._legend else [])
         self._stamps.full_draw(static, key=tuple(shown))
         renderer = self.fig.canvas.get_renderer()
         self._ax_boxes = {key: ax.get_tightbbox(renderer) for key, ax in self.axes.items()}
@@ -367,7 +367,8 @@ def _status_box(out: dict) -> str:
             'padding:6px 10px;margin:4px 0;color:#1b4d1e">'
             f'&#10003; {html.escape(out["message"])}. k = [{", ".join(f"{x:.4g}" for x in out["k"])}] '
             f'({html.escape(out["k_label"])}); sliding poles eig(A<sub>n</sub> − b<sub>n</sub>k): {poles}'
-            f' &nbsp;<span style="color:#4a4a4a">({out["timing"].get("total", 0) * 1e3:.0f} ms)</span></div>')
+            f' &nbsp;<span style="color:#4a4a4a" data-update-ms="{out["timing"].get("total", 0) * 1e3:.1f}">'
+            f'({out["timing"].get("total", 0) * 1e3:.0f} ms)</span></div>')
 
 
 def _actuator_box(out: dict) -> str:

@@ -275,3 +275,14 @@ def test_a_redrawn_background_looks_like_a_first_draw(make, far, near):
     assert jumped.shape == fresh.shape
     differ = np.any(jumped != fresh, axis=2)
     assert not differ.any(), f"{differ.sum()} pixels differ (rows {np.unique(np.nonzero(differ)[0])[:10]})"
+
+
+def test_the_dob_explorer_draws_every_frequency_axis_before_the_first_move():
+    # a τ move to a new frequency decade would wait for a full draw; the live view draws all three first
+    ex = explorers.dob_tau_explorer()
+    ex.ui
+    n = ex.full_redraws
+    assert n == len({ex._w_max(t) for t in sliders.spec("tau").values})
+    for tau in (sliders.spec("tau").values[0], 0.003, sliders.spec("tau").values[-1], eh.PAPER.tau):
+        ex.update(tau=tau)
+    assert ex.full_redraws == n                     # every move a blit

@@ -20,7 +20,13 @@ medians; nothing about time is asserted.
 Environment: ``EHDOB_LIVE_NOTEBOOKS`` (a folder of chapter notebooks to use
 instead of ``notebooks/``, e.g. edited copies), ``EHDOB_LIVE_FRONTEND``
 (``lab`` or ``notebook``: open every chapter in that front end),
-``EHDOB_LIVE_KEEP`` (keep the server's log in ``tests/artifacts``).
+``EHDOB_LIVE_KEEP`` (keep the server's log in ``tests/artifacts``),
+``EHDOB_LIVE_PROFILE`` (print the page's CPU profile of each mouse drag).
+
+Each latency is split: when the widget's message left for the kernel
+(``*_sent``), the kernel's own update time (``*_kernel``, from the readout's
+``data-update-ms``) and the page's main-thread long tasks between the input
+and the new image (``*_busy``).
 """
 from __future__ import annotations
 
@@ -190,7 +196,13 @@ return {status: w.sessionContext.session.kernel.status, n: code.length,
 # later change of an <img> in the watched cell (a new src, or a new <img> element)
 _PROBE = """
 if (!window.__ehdobT) {
-  const T = window.__ehdobT = {t0: null, sent: null, changes: [], cell: null, obs: null, down: false, dragSends: 0};
+  const T = window.__ehdobT = {t0: null, sent: null, changes: [], cell: null, obs: null, down: false, dragSends: 0,
+                               busy: []};
+  // the browser's main thread busy (tasks over 50 ms) after the input: time the page, not the kernel, takes
+  try {
+    new PerformanceObserver(list => { for (const e of list.getEntries()) T.busy.push([e.startTime, e.duration]); })
+      .observe({type: 'longtask', buffered: false});
+  } catch (err) { /* no long-task timing in this browser */ }
   // comm messages sent while the mouse button is down (a slider that updates while dragging would send them)
   window.addEventListener('pointerdown', e => { if (T.cell && T.cell.contains(e.target)) { T.down = true; T.dragSends = 0; } }, true);
   window.addEventListener('pointerup', () => { T.down = false; }, false);
@@ -234,7 +246,10 @@ _LATENCY = """
 const T = window.__ehdobT;
 if (T.t0 === null) return null;
 const after = T.changes.filter(t => t >= T.t0);
-return after.length ? [after[0] - T.t0, T.sent === null ? null : T.sent - T.t0, T.dragSends] : null;
+if (!after.length) return null;
+const busy = T.busy.filter(b => b[0] + b[1] > T.t0 && b[0] < after[0])
+                   .reduce((s, b) => s + Math.min(b[0] + b[1], after[0]) - Math.max(b[0], T.t0), 0);
+return [after[0] - T.t0, T.sent === null ? null : T.sent - T.t0, T.dragSends, busy];
 """
 
 # the cells holding live controls next to a figure
@@ -294,14 +309,36 @@ def _wait_new_figure(driver, cell, before: str, what: str) -> float | None:
         if lat is not None:
             try:
                 if _pixels(driver, cell) != before:
+                    # the kernel's own time for the update (recompute + redraw + PNG), from the readout
+                    _wait_new_figure.kernel_ms = driver.execute_script(
+                        "const e = arguments[0].querySelector('[data-update-ms]');"
+                        "return e ? parseFloat(e.getAttribute('data-update-ms')) : null;", cell)
                     _wait_new_figure.sent_ms = lat[1]        # input -> the widget's message to the kernel
                     _wait_new_figure.drag_sends = lat[2]     # messages sent while the button was down
+                    _wait_new_figure.busy_ms = lat[3]        # the page's long tasks between input and image
                     return lat[0]
             except Exception:                      # the old <img> was replaced while we looked
                 pass
         if time.monotonic() > deadline:
             pytest.fail(f"{what}: the figure did not change within {UPDATE_TIMEOUT:.0f} s", pytrace=False)
         time.sleep(0.05)
+
+
+_IDLE = """
+const done = arguments[arguments.length - 1];
+requestAnimationFrame(() => requestAnimationFrame(() =>
+  (window.requestIdleCallback || setTimeout)(() => done(true), {timeout: 2000})));
+"""
+
+
+def _settle(driver) -> None:
+    """Wait until the page has rendered the last scroll and is idle, as a reader's page is before a drag.
+
+    A scroll just before the input makes the notebook render the cells that came
+    into view (Notebook 7 and JupyterLab window their cells); that work would
+    otherwise be timed as the slider's latency.
+    """
+    driver.execute_async_script(_IDLE)
 
 
 def _label(widget) -> str:
@@ -340,6 +377,8 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
             f"{what}: the key moved the focus away from the slider"
         record.setdefault(label, {}).setdefault("keyboard", []).append(lat)
         record[label].setdefault("keyboard_sent", []).append(_wait_new_figure.sent_ms)
+        record[label].setdefault("keyboard_kernel", []).append(_wait_new_figure.kernel_ms)
+        record[label].setdefault("keyboard_busy", []).append(_wait_new_figure.busy_ms)
     track = slider.find_element(By.CSS_SELECTOR, ".noUi-target")
     width = track.size["width"]
     frac = float(handle.get_attribute("aria-valuenow")) - float(handle.get_attribute("aria-valuemin"))
@@ -347,13 +386,32 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
     dx = int(-0.3 * width) if frac > 0.5 else int(0.3 * width)
     before_v, before_px = value(), _pixels(driver, cell)
     driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", handle)
+    _settle(driver)
+    prof = os.environ.get("EHDOB_LIVE_PROFILE")
+    if prof:
+        driver.execute_cdp_cmd("Profiler.enable", {})
+        driver.execute_cdp_cmd("Profiler.setSamplingInterval", {"interval": 200})
+        driver.execute_cdp_cmd("Profiler.start", {})
     ActionChains(driver).click_and_hold(handle).move_by_offset(dx // 2, 0).move_by_offset(dx - dx // 2, 0) \
         .release().perform()
     what = f"{name}, slider {label!r}, mouse drag"
     lat = _wait_new_figure(driver, cell, before_px, what)
+    if prof:
+        profile = driver.execute_cdp_cmd("Profiler.stop", {})["profile"]
+        nodes = {n["id"]: n for n in profile["nodes"]}
+        dt = dict(zip(profile["samples"], profile["timeDeltas"]))
+        self_ms: dict = {}
+        for sid, d in zip(profile["samples"], profile["timeDeltas"]):
+            cf = nodes[sid]["callFrame"]
+            key = f'{cf["functionName"] or "(anon)"} {cf["url"].rsplit("/", 1)[-1]}:{cf["lineNumber"]}'
+            self_ms[key] = self_ms.get(key, 0) + d / 1e3
+        top = sorted(self_ms.items(), key=lambda kv: -kv[1])[:25]
+        print(f"\nPROFILE {name} {label}: " + "\n  ".join(f"{v:7.1f} ms  {k}" for k, v in top))
     assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
     record.setdefault(label, {}).setdefault("mouse", []).append(lat)
     record[label].setdefault("mouse_sent", []).append(_wait_new_figure.sent_ms)
+    record[label].setdefault("mouse_kernel", []).append(_wait_new_figure.kernel_ms)
+    record[label].setdefault("mouse_busy", []).append(_wait_new_figure.busy_ms)
     record[label].setdefault("mouse_drag_sends", []).append(_wait_new_figure.drag_sends)
 
 
@@ -374,6 +432,7 @@ def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
     assert select.get_attribute("value") != before_v, f"{what}: the selection did not move"
     record.setdefault(label, {}).setdefault("keyboard", []).append(lat)
     record[label].setdefault("keyboard_sent", []).append(_wait_new_figure.sent_ms)
+    record[label].setdefault("keyboard_kernel", []).append(_wait_new_figure.kernel_ms)
     before_v, before_px = select.get_attribute("value"), _pixels(driver, cell)
     target = next(i for i, o in enumerate(sel.options) if o.get_attribute("value") != before_v
                   and "unsafe" not in o.text)
@@ -383,6 +442,8 @@ def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
     assert select.get_attribute("value") != before_v, f"{what}: the selection did not move"
     record.setdefault(label, {}).setdefault("mouse", []).append(lat)
     record[label].setdefault("mouse_sent", []).append(_wait_new_figure.sent_ms)
+    record[label].setdefault("mouse_kernel", []).append(_wait_new_figure.kernel_ms)
+    record[label].setdefault("mouse_busy", []).append(_wait_new_figure.busy_ms)
 
 
 def _visible(elements):
@@ -479,6 +540,16 @@ def _median(xs):
     return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
 
 
+def _summary(kind, kinds) -> str:
+    """'mouse median 140 ms (n=1, message sent after 1 ms, kernel 60 ms)'."""
+    parts = [f"n={len(kinds[kind])}"]
+    for suffix, what in (("_sent", "message sent after"), ("_kernel", "kernel"), ("_busy", "page busy")):
+        m = _median(kinds.get(kind + suffix, []))
+        if m is not None:
+            parts.append(f"{what} {m:.0f} ms")
+    return f"{kind} median {_median(kinds[kind]):.0f} ms ({', '.join(parts)})"
+
+
 def _record(name, frontend, t_run, record):
     entry = dict(frontend=frontend, run_all_s=round(t_run, 1), load=os.getloadavg(), controls={})
     lines = [f"{name} ({frontend}): Run All {t_run:.1f} s"]
@@ -488,11 +559,8 @@ def _record(name, frontend, t_run, record):
         entry["controls"][label] = {k: dict(ms=[None if x is None else round(x, 1) for x in v],
                                             median_ms=None if _median(v) is None else round(_median(v), 1))
                                     for k, v in kinds.items()}
-        lines.append("  " + label + ": " + ", ".join(
-            f"{k} median {_median(v):.0f} ms (n={len(v)}"
-            + (f", message sent after {_median(kinds[k + '_sent']):.0f} ms" if _median(kinds.get(k + "_sent", []))
-               is not None else "") + ")"
-            for k, v in kinds.items() if not k.endswith(("_sent", "_sends"))))
+        lines.append("  " + label + ": " + ", ".join(_summary(k, kinds) for k in kinds
+                                                      if not k.endswith(("_sent", "_sends", "_kernel", "_busy"))))
     TIMINGS[name] = entry
     bs.ARTIFACTS.mkdir(parents=True, exist_ok=True)
     out = bs.ARTIFACTS / "jupyter_live.json"
