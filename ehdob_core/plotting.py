@@ -109,6 +109,7 @@ class TextStamps:
     def __init__(self, canvas):
         self.canvas = canvas
         self._kept: dict = {}
+        self._where: dict = {}            # (key, size, id(artist)) -> (box, region)
 
     def full_draw(self, artists, key=None) -> None:
         """``canvas.draw()``; ``artists`` drawn from their kept pixels after the first time (per ``key``)."""
@@ -125,6 +126,7 @@ class TextStamps:
                 box = type(box).intersection(box, fig_box)
                 if box is not None:
                     regions.append((box, self.canvas.copy_from_bbox(box)))
+                    self._where[(key, size, id(a))] = regions[-1]
             # tick labels already inside a kept box (kept with it): harmless while they stay as they are
             self._kept[(key, size)] = (regions, self._tick_labels_in([b for b, _ in regions]))
             return
@@ -155,6 +157,20 @@ class TextStamps:
                     found.add((lab.get_text(), tuple(np.round(e.bounds, 3))))
         return found
 
+    def restore(self, artist, key=None) -> bool:
+        """Copy back the kept pixels of one ``artist`` (kept by a :meth:`full_draw` with ``key``).
+
+        For a partial redraw that erased the area of a kept text: the caller
+        draws the rest with the artist hidden, then stamps it.  False (nothing
+        done) when no pixels of it are kept.
+        """
+        found = self._where.get((key, self.canvas.get_width_height(physical=True), id(artist)))
+        if found is None:
+            return False
+        self.canvas.restore_region(found[1])
+        return True
+
     def clear(self) -> None:
         """Forget the kept pixels (after the figure's layout, size or static texts changed)."""
         self._kept.clear()
+        self._where.clear()

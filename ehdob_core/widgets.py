@@ -303,7 +303,14 @@ class DashboardView:
                                facecolor=self.fig.get_facecolor(), edgecolor="none", antialiased=False)
             eraser.set_figure(self.fig)
             eraser.draw(renderer)
-            self.fig.draw_artist(self.axes[key])
+            title = self.axes[key].title           # mathtext: stamped from its kept pixels when it can be
+            title.set_visible(False)
+            try:
+                self.fig.draw_artist(self.axes[key])
+            finally:
+                title.set_visible(True)
+            if not self._stamps.restore(title, key=bg_key[2]):
+                self.fig.draw_artist(title)
         self._ax_boxes.update(new_boxes)
         self.partial_redraws += 1
         return True
