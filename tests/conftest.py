@@ -126,11 +126,9 @@ def faulty_tiny_book(tmp_path_factory):
 # ============================================================================
 # >>> parallel runs (pytest-xdist, `--dist loadgroup`; scripts/test.sh uses two workers)
 # ============================================================================
-#: Tests that share an expensive session fixture run on one worker (built once). The two Jupyter
-#: servers share one group: one after the other, a busy JupyterLab page and the live explorers' timings
-#: do not compete for the two cores.
+#: Tests that share an expensive session fixture run on one worker (built once).
 _SHARED = {"book_visit": "book-visit", "clean_tiny_book": "tiny-books", "faulty_tiny_book": "tiny-books",
-           "jupyter_server": "jupyter", "lab": "jupyter"}
+           "jupyter_server": "jupyter-live", "lab": "jupyterlab"}
 
 
 def pytest_collection_modifyitems(config, items):

@@ -44,7 +44,10 @@ RAW_MARKUP = ("{glue", "{eval}", ":class:", "```{", ":::{", "{exercise}", "{solu
 
 # innerText of every markdown cell, as rendered (hidden elements are not in innerText)
 MARKDOWN_TEXTS_JS = """
-return Array.from(document.querySelectorAll('.jp-MarkdownCell')).map(function (c) {
+// the markdown cells of the notebook in front (another notebook's tab, hidden, would read as empty)
+var app = window.jupyterapp, w = app && app.shell && app.shell.currentWidget;
+var root = (w && w.node && w.node.querySelector('.jp-MarkdownCell')) ? w.node : document;
+return Array.from(root.querySelectorAll('.jp-MarkdownCell')).map(function (c) {
   var r = c.querySelector('.jp-RenderedMarkdown, .jp-RenderedMySTMarkdown, .myst') || c;
   return r.innerText;
 });
@@ -138,11 +141,13 @@ def _open(driver, url):
     driver.get(url)
     def rendered():
         texts = driver.execute_script(MARKDOWN_TEXTS_JS)
-        return len(texts) > 3 and all(t.strip() for t in texts)
+        return texts if len(texts) > 3 and all(t.strip() for t in texts) else None
 
     # generous: on a busy machine (the full suite on two workers) JupyterLab takes over a minute
     _wait(driver, rendered, 150, f"every markdown cell rendered at {url}")
     time.sleep(1.0)                          # let the MyST renderer finish the last cells
+    # the texts once every cell is rendered (JupyterLab may later window cells out of view)
+    return _wait(driver, rendered, 60, f"every markdown cell still rendered at {url}")
 
 
 def _assert_no_raw_markup(texts: list[str]):
@@ -181,8 +186,7 @@ def test_primer_runs_in_jupyterlab_and_shows_its_numbers(lab, artifacts_dir):
 def test_chapter05_renders_without_raw_markup_and_hides_book_only_text(lab, ui, artifacts_dir):
     driver, base, token = lab
     path = f"lab/tree/{CH05}" if ui == "lab" else f"notebooks/{CH05}"
-    _open(driver, f"{base}/{path}?token={token}")
-    texts = driver.execute_script(MARKDOWN_TEXTS_JS)
+    texts = _open(driver, f"{base}/{path}?token={token}")
     bs.save_full_screenshot(driver, artifacts_dir / f"jupyter-{ui}-ch05.png")
     _assert_no_raw_markup(texts)
     joined = "\n".join(texts)
