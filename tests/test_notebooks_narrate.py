@@ -76,3 +76,29 @@ def test_the_checkers_find_drawing_and_definitions():
     assert len(drawing_calls(cells)) == 3
     assert defined_functions(cells) == ["noise_gain", "f"]
     assert not drawing_calls(["figs.spectral_radius_vs_Ts(Ts, rho, Tc)\nplt.show()", "r.rms(1, 2)"])
+
+
+def _book_chapters() -> list[str]:
+    """Notebook names of the numbered chapters, in the book's order (book/_toc.yml)."""
+    toc = (ROOT / "book" / "_toc.yml").read_text(encoding="utf-8")
+    numbered = toc[toc.index("numbered: true"):]
+    return re.findall(r"file: notebooks/([\w-]+)", numbered)
+
+
+def _figure_cells(stem: str) -> int:
+    nb = json.loads((ROOT / "notebooks" / f"{stem}.ipynb").read_text(encoding="utf-8"))
+    return sum(1 for c in nb["cells"] if c["cell_type"] == "code" and "figure" in c["metadata"].get("mystnb", {}))
+
+
+@pytest.mark.parametrize("module", sorted(p.stem for p in (ROOT / "ehdob_core" / "figures").glob("[a-z]*.py")))
+def test_figure_docstrings_use_the_books_numbers(module):
+    # "Fig. 7.3" in ehdob_core.figures.<module> is the book's number: chapter of the module's notebook
+    # (the primer is chapter 3, so notebook 06 is chapter 7), figure within the chapter's declared figures
+    src = (ROOT / "ehdob_core" / "figures" / f"{module}.py").read_text(encoding="utf-8")
+    stem = re.search(r"notebooks/([\w-]+)", src).group(1)
+    chapter = _book_chapters().index(stem) + 1
+    phrases = re.findall(r"\bFigs?\. ((?:\d+\.\d+(?:, | and |-|–)?)+)", src)     # "Fig. 7.3", "Figs. 5.1, 5.2"
+    cited = [(int(a), int(b)) for ph in phrases for a, b in re.findall(r"(\d+)\.(\d+)", ph)]
+    assert cited, f"{module} names no book figure"
+    wrong = [f"{a}.{b}" for a, b in cited if a != chapter or not 1 <= b <= _figure_cells(stem)]
+    assert not wrong, f"{module} ({stem}, chapter {chapter}, {_figure_cells(stem)} figures) cites Fig. {wrong}"

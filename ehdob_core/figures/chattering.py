@@ -1,4 +1,4 @@
-"""Figures of the chattering-versus-accuracy chapter (``notebooks/09-chattering-vs-accuracy``), Figs. 9.1-9.3.
+"""Figures of the chattering-versus-accuracy chapter (``notebooks/09-chattering-vs-accuracy``), Figs. 10.1-10.3.
 
 The chapter sweeps the boundary-layer width φ of ``sat(s/φ)`` in DOB+GSMC
 (Eq. (10) with the relay replaced by the saturation) and measures, over
@@ -21,12 +21,12 @@ __all__ = ["PHI_LABEL", "REFERENCE_STYLE", "phi_sweep", "tradeoff", "digital_lay
 PHI_LABEL = "boundary-layer width $\\varphi$ [deg] (the unit of $s$)"
 #: Colour and marker of the reference runs: the relay, ideal sliding, no switching.
 REFERENCE_STYLE = {"sgn": ("k", "o"), "eq": ("C2", "D"), "q = 0": ("C3", "s")}
-#: Layer widths labelled in Fig. 9.2, with their label offsets (points).
+#: Layer widths labelled in Fig. 10.2, with their label offsets (points).
 _OFFSETS = {1e-4: (-12, 22), 1e-2: (-70, 16), 1.0: (110, 6), 1e2: (45, 16), 1e4: (30, 24)}
 
 
 def phi_sweep(phis, curve, refs, phi_tau):
-    """Fig. 9.1: total variation of v (top) and RMS error relative to the relay's (bottom) against φ.
+    """Fig. 10.1: total variation of v (top) and RMS error relative to the relay's (bottom) against φ.
 
     Parameters
     ----------
@@ -62,7 +62,7 @@ def phi_sweep(phis, curve, refs, phi_tau):
 
 
 def tradeoff(phis, curve, refs):
-    """Fig. 9.2: RMS error against total variation of v (1-2 s), scenario A (top) and B (bottom).
+    """Fig. 10.2: RMS error against total variation of v (1-2 s), scenario A (top) and B (bottom).
 
     Parameters
     ----------
@@ -90,7 +90,7 @@ def tradeoff(phis, curve, refs):
 
 
 def digital_layer(dig, phis, curve):
-    """Fig. 9.3: total variation of v (1-2 s) against φ for a digital DOB+GSMC, one panel per scenario.
+    """Fig. 10.3: total variation of v (1-2 s) against φ for a digital DOB+GSMC, one panel per scenario.
 
     Parameters
     ----------

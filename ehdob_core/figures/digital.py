@@ -1,4 +1,4 @@
-"""Figures of the going-digital chapter (``notebooks/06-going-digital``), Figs. 6.1-6.5.
+"""Figures of the going-digital chapter (``notebooks/06-going-digital``), Figs. 7.1-7.5.
 
 Every function draws what the chapter computed (spectral radii, RMS errors,
 digital runs, chattering measures) and returns the
@@ -17,7 +17,7 @@ __all__ = ["spectral_radius_vs_Ts", "dob_held_vs_emulation", "critical_runs", "s
 
 
 def spectral_radius_vs_Ts(Ts_grid, rho, Tc):
-    """Fig. 6.1: spectral radius ρ of the sampled loop against the sample time, log-log.
+    """Fig. 7.1: spectral radius ρ of the sampled loop against the sample time, log-log.
 
     Parameters
     ----------
@@ -49,7 +49,7 @@ def spectral_radius_vs_Ts(Ts_grid, rho, Tc):
 
 
 def dob_held_vs_emulation(Ts, held, emul, rms_cont, scheme: str = "pid+dob"):
-    """Fig. 6.2: RMS error (1-2 s) of a digital PID+DOB against the sample time.
+    """Fig. 7.2: RMS error (1-2 s) of a digital PID+DOB against the sample time.
 
     Parameters
     ----------
@@ -76,7 +76,7 @@ def dob_held_vs_emulation(Ts, held, emul, rms_cont, scheme: str = "pid+dob"):
 
 
 def _critical_gsmc(ax, r_lo, r_hi, t_div, below, above):
-    """Top row and bottom right of Fig. 6.3: DOB+GSMC below and above T_c."""
+    """Top row and bottom right of Fig. 7.3: DOB+GSMC below and above T_c."""
     step = int(round(r_hi.Ts / r_hi.h))
     for r_, lab, col in ((r_lo, f"{below:g} $T_c$", "C0"), (r_hi, f"{above:g} $T_c$", "C3")):
         m = np.isfinite(r_.e)
@@ -93,7 +93,7 @@ def _critical_gsmc(ax, r_lo, r_hi, t_div, below, above):
 
 
 def critical_runs(r_lo, r_hi, t_div, pid_runs, below: float = 0.99, above: float = 1.01):
-    """Fig. 6.3: digital loops just below and just above their critical sample time.
+    """Fig. 7.3: digital loops just below and just above their critical sample time.
 
     Parameters
     ----------
@@ -131,7 +131,7 @@ def critical_runs(r_lo, r_hi, t_div, pid_runs, below: float = 0.99, above: float
 
 
 def sampled_relay(Ts, rate, tv, amp, cont, Tc, traces):
-    """Fig. 6.4: DOB+GSMC with a sampled relay against the sample time.
+    """Fig. 7.4: DOB+GSMC with a sampled relay against the sample time.
 
     Parameters
     ----------
@@ -172,7 +172,7 @@ def sampled_relay(Ts, rate, tv, amp, cont, Tc, traces):
 
 
 def sigma_discretisation(Ts, dy, tv_ratio):
-    """Fig. 6.5: forward Euler against the trapezoid for the integral σ of Eq. (9).
+    """Fig. 7.5: forward Euler against the trapezoid for the integral σ of Eq. (9).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Figures of chapter 8, better gains (notebooks/08-better-gains).
+"""Figures of chapter 9, better gains (notebooks/08-better-gains).
 
 Each function draws runs and design points the chapter computed
 (:func:`ehdob_core.analysis.gain_design_metrics`); none simulates.
@@ -19,7 +19,7 @@ __all__ = ["errors_with_k_star", "gain_tradeoff"]
 
 def errors_with_k_star(runs_paper: Mapping[str, SimResult], runs_star: Mapping[str, SimResult], w0_star: float,
                        v_limit: float, v_max: float, shown_v=("pid", "dob+gsmc")) -> Figure:
-    """Fig. 8.1: tracking error with the paper's k and with k*, and the controller output with k*.
+    """Fig. 9.1: tracking error with the paper's k and with k*, and the controller output with k*.
 
     Top left: e of every scheme of ``runs_paper``; top right: of ``runs_star``
     (k* = three sliding poles at −``w0_star``, Eq. (18); vertical axis clipped
@@ -58,7 +58,7 @@ def errors_with_k_star(runs_paper: Mapping[str, SimResult], runs_star: Mapping[s
 
 def gain_tradeoff(families: Mapping[str, list], paper_point: dict, star_point: dict, v_limit: float,
                   rms_other: float, other: str = "pid+dob") -> Figure:
-    """Fig. 8.2: what families of sliding gains buy and cost, against their slowest sliding pole.
+    """Fig. 9.2: what families of sliding gains buy and cost, against their slowest sliding pole.
 
     Three log-log panels against ``slowest`` (|Re λ| of A_n − b_n k, Eq. (18)):
     peak |v| of DOB+GSMC with the limit ``v_limit`` dashed (top), critical sample

@@ -1,4 +1,4 @@
-"""Figures of the measuring-the-state chapter (``notebooks/10-measuring-the-state``), Figs. 10.1-10.7.
+"""Figures of the measuring-the-state chapter (``notebooks/10-measuring-the-state``), Figs. 11.1-11.7.
 
 The controllers of the paper need the state (y, ẏ, ÿ); the chapter estimates
 it with a state-variable filter (``measurement="differentiator"``, bandwidth
@@ -33,7 +33,7 @@ def line_style(name: str) -> dict:
 
 
 def svf_response(w, H, wc_pid, wc_gsmc, omega_f):
-    """Fig. 10.1: gain and phase of the state-variable filter's estimates relative to the exact derivatives.
+    """Fig. 11.1: gain and phase of the state-variable filter's estimates relative to the exact derivatives.
 
     Parameters
     ----------
@@ -67,7 +67,7 @@ def svf_response(w, H, wc_pid, wc_gsmc, omega_f):
 
 
 def estimator_errors(runs, names):
-    """Fig. 10.2: tracking error over the run with exact and with estimated states, one panel per scheme.
+    """Fig. 11.2: tracking error over the run with exact and with estimated states, one panel per scheme.
 
     Parameters
     ----------
@@ -90,7 +90,7 @@ def estimator_errors(runs, names):
 
 
 def stability_scan(wf_grid, max_re):
-    """Fig. 10.3: largest real part of the closed-loop eigenvalues against the differentiator's bandwidth.
+    """Fig. 11.3: largest real part of the closed-loop eigenvalues against the differentiator's bandwidth.
 
     Parameters
     ----------
@@ -116,7 +116,7 @@ def stability_scan(wf_grid, max_re):
 
 
 def ringing(ring, exact, spans=(("pid+dob", (1.00, 1.25)), ("dob+gsmc", (1.000, 1.010)))):
-    """Fig. 10.4: controller output v with a differentiator just above its limit, against exact states.
+    """Fig. 11.4: controller output v with a differentiator just above its limit, against exact states.
 
     Parameters
     ----------
@@ -140,7 +140,7 @@ def ringing(ring, exact, spans=(("pid+dob", (1.00, 1.25)), ("dob+gsmc", (1.000, 
 
 
 def noise_sweep(sigmas, res, window=(1.0, 2.0)):
-    """Fig. 10.5: position noise of std σ_n with several estimators.
+    """Fig. 11.5: position noise of std σ_n with several estimators.
 
     Parameters
     ----------
@@ -169,7 +169,7 @@ def noise_sweep(sigmas, res, window=(1.0, 2.0)):
 
 
 def bandwidth(facs, bw, alphas, ob, sigma, wf_star, tv_exact, rms_exact):
-    """Fig. 10.6: estimator bandwidth against smoothness.
+    """Fig. 11.6: estimator bandwidth against smoothness.
 
     Parameters
     ----------
@@ -216,7 +216,7 @@ def bandwidth(facs, bw, alphas, ob, sigma, wf_star, tv_exact, rms_exact):
 
 
 def dhat_noise(r_c, r_n, pred_std):
-    """Fig. 10.7: PID+DOB's disturbance estimate d̂ (Eq. (3)) around a friction reversal, and its noise.
+    """Fig. 11.7: PID+DOB's disturbance estimate d̂ (Eq. (3)) around a friction reversal, and its noise.
 
     Parameters
     ----------

@@ -1,10 +1,10 @@
-"""Figures of chapter 4, the simulation comparison (notebooks/04-simulation-comparison).
+"""Figures of chapter 5, the simulation comparison (notebooks/04-simulation-comparison).
 
 The paper's Figures 2-4 are drawn by :func:`ehdob_core.reproduce.figure2`,
 :func:`~ehdob_core.reproduce.figure3` and :func:`~ehdob_core.reproduce.figure4`
 (one code path with the command line); the functions here call them and give
-them the chapter's titles (Figs. 4.1, 4.2, 4.5), and draw the chapter's own
-figures (Figs. 4.3, 4.4).
+them the chapter's titles (Figs. 5.1, 5.2, 5.5), and draw the chapter's own
+figures (Figs. 5.3, 5.4).
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ __all__ = ["paper_figure2", "paper_figure3", "paper_figure4", "sliding_predictio
 
 
 def paper_figure2(base: Mapping[str, SimResult], zoom=(0.0, 2.0)) -> Figure:
-    """Fig. 4.1: the paper's Figure 2 rebuilt, angle y of each scheme against y_d.
+    """Fig. 5.1: the paper's Figure 2 rebuilt, angle y of each scheme against y_d.
 
     :func:`ehdob_core.reproduce.figure2` (full span and the ``zoom`` window),
     titled "paper's Fig. 2 (rebuilt)".
@@ -36,7 +36,7 @@ def paper_figure2(base: Mapping[str, SimResult], zoom=(0.0, 2.0)) -> Figure:
 
 
 def paper_figure3(base: Mapping[str, SimResult]) -> Figure:
-    """Fig. 4.2: the paper's Figure 3 rebuilt, tracking error e = y_d − y, linear and log |e|.
+    """Fig. 5.2: the paper's Figure 3 rebuilt, tracking error e = y_d − y, linear and log |e|.
 
     :func:`ehdob_core.reproduce.figure3`, titled "paper's Fig. 3 (rebuilt)".
     """
@@ -46,7 +46,7 @@ def paper_figure3(base: Mapping[str, SimResult]) -> Figure:
 
 
 def paper_figure4(shown: Mapping[str, tuple], kick_after: float = 0.05) -> Figure:
-    """Fig. 4.5: the paper's Figure 4 rebuilt, DOB+GSMC controller output v = u − d̂ (Eq. (19)).
+    """Fig. 5.5: the paper's Figure 4 rebuilt, DOB+GSMC controller output v = u − d̂ (Eq. (19)).
 
     :func:`ehdob_core.reproduce.figure4` of the realisations ``shown``
     (key → (label, SimResult), from :func:`ehdob_core.reproduce.chattering`),
@@ -70,7 +70,7 @@ def paper_figure4(shown: Mapping[str, tuple], kick_after: float = 0.05) -> Figur
 
 
 def sliding_prediction(run: SimResult, pred, other: SimResult, t_max: float = 4.0) -> Figure:
-    """Fig. 4.3: the DOB+GSMC error, simulated and predicted by the sliding dynamics Eq. (18).
+    """Fig. 5.3: the DOB+GSMC error, simulated and predicted by the sliding dynamics Eq. (18).
 
     Parameters
     ----------
@@ -98,7 +98,7 @@ def sliding_prediction(run: SimResult, pred, other: SimResult, t_max: float = 4.
 
 
 def switching_function(run: SimResult, e_free, e_forced, band: float, t_max: float = 2.0) -> Figure:
-    """Fig. 4.4: |s| of DOB+GSMC against the sliding band, and the error Eq. (18) does not predict.
+    """Fig. 5.4: |s| of DOB+GSMC against the sliding band, and the error Eq. (18) does not predict.
 
     Top: |s| (log scale, +10⁻³ so s = 0 is drawn) with the band 2·c·b_n·q·h
     (:func:`ehdob_core.reproduce.sliding_band`). Bottom: ``run.e − e_free``

@@ -1,4 +1,4 @@
-"""Figures of chapter 7, robustness by Monte Carlo (notebooks/07-robustness-monte-carlo).
+"""Figures of chapter 8, robustness by Monte Carlo (notebooks/07-robustness-monte-carlo).
 
 Each function draws arrays of a :class:`ehdob_core.montecarlo.MonteCarloResult`
 (or of several) that the chapter computed; none simulates.
@@ -17,12 +17,12 @@ from ..plotting import color, label
 
 __all__ = ["UNSTABLE_COLOR", "rms_distribution", "no_friction_ratio", "small_gain_sweeps", "wide_small_gain"]
 
-#: Red of the runs that are unstable in simulation (Figs. 7.3, 7.4).
+#: Red of the runs that are unstable in simulation (Figs. 8.3, 8.4).
 UNSTABLE_COLOR = "#b91c1c"
 
 
 def rms_distribution(rms: Mapping[str, np.ndarray], friction) -> Figure:
-    """Fig. 7.1: the RMS tracking error over 0-2 s of each scheme on the drawn plants.
+    """Fig. 8.1: the RMS tracking error over 0-2 s of each scheme on the drawn plants.
 
     Top left: box plots (whiskers min/max, log scale); top right: histograms of
     the error relative to each scheme's median; bottom: PID's and PID+DOB's
@@ -68,7 +68,7 @@ def rms_distribution(rms: Mapping[str, np.ndarray], friction) -> Figure:
 
 
 def no_friction_ratio(K_a, ratio, K_an: float) -> Figure:
-    """Fig. 7.2: RMS(PID+DOB) / RMS(PID) over 0-2 s against the plant gain K_a, plants without friction.
+    """Fig. 8.2: RMS(PID+DOB) / RMS(PID) over 0-2 s against the plant gain K_a, plants without friction.
 
     Dashed lines at ratio 1 and at the nominal gain ``K_an``: below 1 the DOB helps.
     """
@@ -91,7 +91,7 @@ _SYM = {"K_a": "$K_a$", "omega_h": r"$\omega_h$", "xi_h": r"$\xi_h$"}
 
 
 def small_gain_sweeps(factors, sweep: Mapping) -> Figure:
-    """Fig. 7.3: small-gain numbers along one-parameter sweeps, with the simulated outcome of each run.
+    """Fig. 8.3: small-gain numbers along one-parameter sweeps, with the simulated outcome of each run.
 
     Per swept parameter (one panel each, log-log, at most three): the inner-loop
     number ‖QΔ‖∞ (black) and the numbers with the outer loop of PID+DOB and
@@ -138,7 +138,7 @@ def small_gain_sweeps(factors, sweep: Mapping) -> Figure:
 
 
 def wide_small_gain(omega_factor, small_gain, small_gain_outer, failed) -> Figure:
-    """Fig. 7.4: the inner-loop small-gain number and the one with the PID outer loop, per drawn plant.
+    """Fig. 8.4: the inner-loop small-gain number and the one with the PID outer loop, per drawn plant.
 
     Two log-scale scatter panels against the plant's ω_h factor: ‖QΔ‖∞ (top)
     and ‖QΔ/(1 + CG_p)‖∞ with the PID (bottom), PID+DOB stable (grey dots) or

@@ -1,6 +1,6 @@
-"""Figures of chapter 5, interactive tuning (notebooks/05-interactive-tuning).
+"""Figures of chapter 6, interactive tuning (notebooks/05-interactive-tuning).
 
-The chapter's frames (Fig. 5.1) and dashboard (Fig. 5.3) are drawn by
+The chapter's frames (Fig. 6.1) and dashboard (Fig. 6.3) are drawn by
 :mod:`ehdob_core.frames` and :mod:`ehdob_core.widgets`; this module draws its
 static figure.
 """
@@ -14,7 +14,7 @@ __all__ = ["small_gain_vs_tau"]
 
 
 def small_gain_vs_tau(taus, sg_paper, sg_mis, omega_h: float, omega_h_mis: float, tau_paper: float) -> Figure:
-    """Fig. 5.2: the small-gain number ‖QΔ‖∞ of the DOB inner loop against the Q-filter τ (Eq. (7)).
+    """Fig. 6.2: the small-gain number ‖QΔ‖∞ of the DOB inner loop against the Q-filter τ (Eq. (7)).
 
     Parameters
     ----------
