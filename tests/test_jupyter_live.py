@@ -21,7 +21,10 @@ Environment: ``EHDOB_LIVE_NOTEBOOKS`` (a folder of chapter notebooks to use
 instead of ``notebooks/``, e.g. edited copies), ``EHDOB_LIVE_FRONTEND``
 (``lab`` or ``notebook``: open every chapter in that front end),
 ``EHDOB_LIVE_KEEP`` (keep the server's log in ``tests/artifacts``),
-``EHDOB_LIVE_PROFILE`` (print the page's CPU profile of each mouse drag).
+``EHDOB_LIVE_PROFILE`` (print the page's CPU profile of each mouse drag),
+``EHDOB_LIVE_WINDOWING`` (the notebook's ``windowingMode``; default ``none``,
+every cell in the DOM, which the test needs to find the explorers in
+JupyterLab; Jupyter's own default is ``contentVisibility``).
 
 Each latency is split: when the widget's message left for the kernel
 (``*_sent``), the kernel's own update time (``*_kernel``, from the readout's
@@ -97,9 +100,9 @@ def _shutdown_kernels(url: str, token: str) -> None:
 
 
 def _settings(settings_dir: Path) -> None:
-    """Lab/Notebook settings of the test: every cell in the DOM, no news pop-up."""
+    """Lab/Notebook settings of the test: every cell in the DOM (unless EHDOB_LIVE_WINDOWING), no news pop-up."""
     for rel, data in {
-        "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
+        "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": os.environ.get("EHDOB_LIVE_WINDOWING", "none")},
         "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
                                                                             "checkForUpdates": False},
     }.items():
