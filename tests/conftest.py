@@ -123,6 +123,16 @@ def faulty_tiny_book(tmp_path_factory):
 # ============================================================================
 
 
+@pytest.fixture(autouse=True)
+def _close_figure_tests_figures(request):
+    """The figure tests (tests/test_figures_*.py) leave no pyplot figure open behind them."""
+    yield
+    if request.module.__name__.startswith("test_figures_"):
+        import matplotlib.pyplot as plt
+
+        plt.close("all")
+
+
 # ============================================================================
 # >>> parallel runs (pytest-xdist, `--dist loadgroup`; scripts/test.sh uses two workers)
 # ============================================================================

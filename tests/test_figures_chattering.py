@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import matplotlib.colors as mcolors
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
 from ehdob_core.figures import chattering as figs
+
+from figure_support import legend_texts
 
 PHIS = np.logspace(-4, 4, 9)
 
@@ -22,10 +23,6 @@ CURVE = {"A": sweep(0.1), "B": sweep(0.05)}
 REFS = {n: {"sgn": (0.1 * f, 1e3), "eq": (0.1 * f, 2.0), "q = 0": (0.5 * f, 1.0)} for n, f in (("A", 1), ("B", 0.5))}
 
 
-def legend_texts(ax) -> list[str]:
-    return [t.get_text() for t in ax.get_legend().get_texts()]
-
-
 def test_phi_sweep_two_panels_relative_accuracy():
     fig = figs.phi_sweep(PHIS, CURVE, REFS, 30.0)
     assert isinstance(fig, Figure) and len(fig.axes) == 2
@@ -38,10 +35,9 @@ def test_phi_sweep_two_panels_relative_accuracy():
     assert legend_texts(top) == ["sat, scenario A", "sgn (A)", "eq (A)", "q = 0 (A)",
                                  "sat, scenario B", "sgn (B)", "eq (B)", "q = 0 (B)"]
     assert "[deg]" in bottom.get_xlabel() and top.get_ylabel() == "total variation of v, 1-2 s [V]"
-    plt.close(fig)
 
 
-def test_tradeoff_curves_markers_and_labels():
+def test_tradeoff_curves_markers_andlegend_texts():
     fig = figs.tradeoff(PHIS, CURVE, REFS)
     assert len(fig.axes) == 2
     for ax, name in zip(fig.axes, "AB"):
@@ -51,7 +47,6 @@ def test_tradeoff_curves_markers_and_labels():
         assert legend_texts(ax) == ["sat($s/\\varphi$)", "sgn", "eq", "q = 0"]
         assert [t.get_text() for t in ax.texts] == [f"$\\varphi = 10^{{{e}}}$" for e in (-4, -2, 0, 2, 4)]
         assert "[deg]" in ax.get_ylabel() and "[V]" in ax.get_xlabel()
-    plt.close(fig)
 
 
 def test_digital_layer():
@@ -67,7 +62,6 @@ def test_digital_layer():
         assert ax.lines[2].get_ydata()[0] == 5e3 and ax.lines[3].get_xdata()[0] == 3.0
         assert ax.get_title() == f"scenario {name}" and ax.get_xlabel() == figs.PHI_LABEL
     assert legend_texts(fig.axes[1])[0] == "sat, digital, $T_s$ = 1 ms"
-    plt.close(fig)
 
 
 @pytest.mark.parametrize("name", ["sgn", "eq", "q = 0"])

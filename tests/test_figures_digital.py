@@ -3,8 +3,6 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-import matplotlib.colors as mcolors
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
@@ -12,15 +10,9 @@ from matplotlib.figure import Figure
 from ehdob_core import plotting
 from ehdob_core.figures import digital as figs
 
+from figure_support import legend_texts, same_color
+
 SCHEMES = ("pid", "pid+dob", "gsmc", "dob+gsmc")
-
-
-def same_color(a, b) -> bool:
-    return mcolors.to_rgba(a) == mcolors.to_rgba(b)
-
-
-def legend_texts(ax) -> list[str]:
-    return [t.get_text() for t in ax.get_legend().get_texts()]
 
 
 def fake_run(t, e, v, Ts=None, h=1e-5):
@@ -47,7 +39,6 @@ def test_spectral_radius_vs_Ts_draws_each_scheme_in_its_colour():
     gs = curves[SCHEMES.index("gsmc")]
     assert gs.get_linestyle() == "--" and gs.get_markerfacecolor() == "none"     # on top of DOB+GSMC
     assert legend_texts(ax) == [plotting.label(s) for s in SCHEMES]
-    plt.close(fig)
 
 
 def test_dob_held_vs_emulation():
@@ -63,7 +54,6 @@ def test_dob_held_vs_emulation():
     assert legend_texts(ax) == ["held command (the plant's $v_k$)", "emulation of the continuous controller",
                                 "continuous time"]
     assert ax.get_xlabel() == "sample time $T_s$ [ms]" and "[deg]" in ax.get_ylabel()
-    plt.close(fig)
 
 
 def test_critical_runs_four_panels():
@@ -91,7 +81,6 @@ def test_critical_runs_four_panels():
     for a in (ax[0, 0], ax[0, 1], ax[1, 0]):
         assert a.get_yscale() == "log" and a.get_xlabel() == "t [s]"
     assert ax[1, 1].get_xlabel() == "time after $t$ = 4 ms [ms]" and ax[1, 1].get_ylabel() == "$v$ [V]"
-    plt.close(fig)
 
 
 def test_sampled_relay():
@@ -114,7 +103,6 @@ def test_sampled_relay():
     m = (t >= 1.2) & (t <= 1.203)
     np.testing.assert_allclose(ax[3].lines[0].get_xdata(), (t[m] - 1.2) * 1e3)
     assert fig._suptitle.get_text().startswith("DOB+GSMC with a sampled relay")
-    plt.close(fig)
 
 
 def test_sigma_discretisation():
@@ -128,4 +116,3 @@ def test_sigma_discretisation():
     np.testing.assert_allclose(ax[1].lines[0].get_ydata(), ratio)
     assert ax[0].get_xscale() == ax[0].get_yscale() == "log" and ax[1].get_xscale() == "log"
     assert legend_texts(ax[0]) == ["simulated", "slope 1"] and "[deg]" in ax[0].get_ylabel()
-    plt.close(fig)

@@ -1,13 +1,12 @@
 """The chapter 8 figures (ehdob_core.figures.gains)."""
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 import ehdob_core as eh
 from ehdob_core import plotting
 from ehdob_core.figures import gains as figs
+
+from figure_support import legend_texts
 
 
 def test_errors_with_k_star():
@@ -19,11 +18,10 @@ def test_errors_with_k_star():
     assert np.array_equal(a1.lines[1].get_ydata(), star["dob+gsmc"].e)
     assert a1.get_title() == "k* (three poles at −124 rad/s)" and a1.get_ylim() == (-1.2, 2.2)
     assert a2.lines[1].get_color() == plotting.color("dob+gsmc")
-    assert [t.get_text() for t in a2.get_legend().get_texts()] == ["PID", "DOB+GSMC (k*)", "limit V", "$\\pm v_{max}$"]
+    assert legend_texts(a2) == ["PID", "DOB+GSMC (k*)", "limit V", "$\\pm v_{max}$"]
     assert a2.get_ylabel() == "v [V]" and a0.get_ylabel() == "tracking error e [deg]"
     with pytest.raises(ValueError):
         figs.errors_with_k_star(runs, {"pid": star["pid"]}, 1.0, 1.0, 1.0)
-    plt.close(fig)
 
 
 def test_gain_tradeoff():
@@ -34,8 +32,7 @@ def test_gain_tradeoff():
     assert all(a.get_xscale() == a.get_yscale() == "log" for a in fig.axes)
     assert np.allclose(a1.lines[0].get_xydata(), [[10.0, 0.1], [100.0, 0.01]])     # T_c in ms
     assert a2.lines[-1].get_ydata()[0] == 0.5 and a2.lines[-1].get_color() == plotting.color("pid+dob")
-    assert "limit V" in [t.get_text() for t in a0.get_legend().get_texts()]
+    assert "limit V" in legend_texts(a0)
     assert a2.get_xlabel() == "slowest sliding pole |Re λ| [rad/s]"
     with pytest.raises(ValueError):
         figs.gain_tradeoff({}, pt(1.0), pt(2.0), 1.0, 1.0)
-    plt.close(fig)

@@ -3,14 +3,12 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+from ehdob_core.figures import gsmc as figs
 
-from ehdob_core.figures import gsmc as figs  # noqa: E402
+from figure_support import legend_texts
 
 T = np.linspace(0, 2, 201)
 
@@ -20,12 +18,6 @@ def _run(k):
     v = k * np.sin(9 * T)
     v[0] = 100 * k                      # the kick at t = 0
     return SimpleNamespace(t=T, e=k * np.exp(-T), v=v)
-
-
-@pytest.fixture(autouse=True)
-def _close():
-    yield
-    plt.close("all")
 
 
 def test_sliding_error_four_curves_in_order():
@@ -38,7 +30,7 @@ def test_sliding_error_four_curves_in_order():
     np.testing.assert_array_equal(ax.lines[2].get_xydata(), np.column_stack([tp, -tp]))
     np.testing.assert_array_equal(ax.lines[3].get_ydata(), rpid.e)
     assert ax.lines[2].get_linestyle() == "--" and ax.get_ylabel() == "tracking error $e = y_d - y$ [deg]"
-    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    labels = legend_texts(ax)
     assert labels[2] == "prediction of Eq. (18)" and labels[3] == "PID, paper scenario" and ax.get_xlabel() == "t [s]"
 
 

@@ -3,14 +3,14 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-import matplotlib.colors as mcolors
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
 from ehdob_core import plotting
 from ehdob_core.figures import measuring as figs
+
+from figure_support import legend_texts, same_color
 
 T = np.linspace(0.0, 2.0, 2001)
 
@@ -20,14 +20,6 @@ def run(scale=1.0, **extra):
     e, v = scale * np.sin(2 * np.pi * T), scale * np.cos(2 * np.pi * T)
     return SimpleNamespace(t=T, e=e, v=v, d=0.5 * v, d_hat=0.4 * v + extra.get("noise", 0.0),
                            total_variation=lambda t0, t1: 10.0 * scale, rms=lambda t0, t1: 0.1 * scale)
-
-
-def same_color(a, b) -> bool:
-    return mcolors.to_rgba(a) == mcolors.to_rgba(b)
-
-
-def legend_texts(leg) -> list[str]:
-    return [t.get_text() for t in leg.get_texts()]
 
 
 def test_line_style_drops_the_marker_and_checks_the_name():
@@ -49,7 +41,6 @@ def test_svf_response_gain_and_phase_of_F():
     assert gain.get_xscale() == "log" and gain.get_ylabel().endswith("[dB]") and phase.get_ylabel().endswith("[deg]")
     assert [ln.get_xdata()[0] for ln in gain.lines[3:]] == [200.0, 17000.0]
     assert gain.get_xlabel() == "$\\omega$ [rad/s]" and len(legend_texts(gain.get_legend())) == 3
-    plt.close(fig)
 
 
 def test_estimator_errors_one_panel_per_scheme_in_the_estimators_styles():
@@ -61,7 +52,6 @@ def test_estimator_errors_one_panel_per_scheme_in_the_estimators_styles():
     assert same_color(left.lines[1].get_color(), figs.ESTIMATOR_STYLE["observer (default poles)"]["color"])
     assert left.get_title() == "PID+DOB" and right.get_title() == "DOB+GSMC"
     assert legend_texts(left.get_legend()) == ["exact", "observer (default poles)"] and "[deg]" in left.get_ylabel()
-    plt.close(fig)
 
 
 def test_stability_scan_symlog_and_scheme_colours():
@@ -75,7 +65,6 @@ def test_stability_scan_symlog_and_scheme_colours():
         assert same_color(ln.get_color(), plotting.color(s))
     assert [ln.get_linestyle() for ln in ax.lines[:4]] == ["-", "--", "-", ":"]
     assert legend_texts(ax.get_legend()) == [plotting.label(s) for s in max_re] and "[rad/s]" in ax.get_xlabel()
-    plt.close(fig)
 
 
 def test_ringing_windows_and_a_figure_legend():
@@ -87,7 +76,6 @@ def test_ringing_windows_and_a_figure_legend():
     assert right.lines[0].get_xdata().max() <= 1.010 and right.get_title() == "DOB+GSMC"
     assert legend_texts(fig.legends[0]) == ["$\\omega_f$ = 1.02 $\\omega_f^*$", "exact states"]
     assert left.get_ylabel() == "controller output $v$ [V]"
-    plt.close(fig)
 
 
 def test_noise_sweep_left_tv_of_pid_dob_right_noise_of_the_others():
@@ -101,7 +89,6 @@ def test_noise_sweep_left_tv_of_pid_dob_right_noise_of_the_others():
     np.testing.assert_allclose(right.lines[0].get_ydata(), sig * 1e3)
     assert right.lines[0].get_marker() == "x" and all(a.get_yscale() == "log" for a in (left, right))
     assert "[deg]" in left.get_xlabel() and "[V]" in right.get_ylabel()
-    plt.close(fig)
 
 
 def test_bandwidth_twin_axes_and_merged_legends():
@@ -117,7 +104,6 @@ def test_bandwidth_twin_axes_and_merged_legends():
     assert legend_texts(left.get_legend()) == ["TV($v$), no noise", "TV($v$), $\\sigma_n$ = 0.001 deg",
                                                "exact states, no noise", "RMS error (right)"]
     assert "RMS error, exact states" in legend_texts(right.get_legend())
-    plt.close(fig)
 
 
 def test_dhat_noise():
@@ -130,4 +116,3 @@ def test_dhat_noise():
     assert [ln.get_ydata()[0] for ln in right.lines[1:]] == pytest.approx([0.02, -0.02])
     assert legend_texts(right.get_legend()) == ["$\\hat d$(noisy) $-$ $\\hat d$(clean)", "± predicted std"]
     assert right.get_xlabel() == "t − 1 s [ms]" and "[V]" in left.get_ylabel()
-    plt.close(fig)

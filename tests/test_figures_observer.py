@@ -2,20 +2,12 @@
 from __future__ import annotations
 
 import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+from ehdob_core.figures import observer as figs
+from ehdob_core.params import PAPER
 
-from ehdob_core.figures import observer as figs  # noqa: E402
-from ehdob_core.params import PAPER  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _close():
-    yield
-    plt.close("all")
+from figure_support import legend_texts
 
 
 def test_loop_diagram_is_one_frameless_axes():
@@ -70,4 +62,4 @@ def test_small_gain_over_tau_lines_and_limits():
     assert a0.get_xscale() == "log" and a0.get_ylim() == (0, 1.1)
     assert a0.lines[2].get_ydata()[0] == 0.4 and a0.lines[3].get_xdata()[0] == PAPER.tau
     assert a1.get_ylabel() == "max Re(pole) [1/s]" and a0.get_xlabel() == r"$\tau$ [s]"
-    assert [x.get_text() for x in a0.get_legend().get_texts()][1] == "small-gain limit"
+    assert legend_texts(a0)[1] == "small-gain limit"

@@ -3,25 +3,13 @@ from __future__ import annotations
 
 import control as ct
 import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+from ehdob_core import plant
+from ehdob_core.figures import plant_loads as figs
+from ehdob_core.params import PAPER
 
-from ehdob_core import plant  # noqa: E402
-from ehdob_core.figures import plant_loads as figs  # noqa: E402
-from ehdob_core.params import PAPER  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _close():
-    yield
-    plt.close("all")
-
-
-def _labels(ax):
-    return [t.get_text() for t in ax.get_legend().get_texts()]
+from figure_support import legend_texts
 
 
 def test_bode_draws_magnitude_in_db_and_unwrapped_phase():
@@ -34,7 +22,7 @@ def test_bode_draws_magnitude_in_db_and_unwrapped_phase():
     np.testing.assert_allclose(ax[1].lines[1].get_ydata(), np.degrees(np.unwrap(fr_n.phase)))
     assert ax[0].get_xscale() == "log" and ax[1].get_xlabel() == r"$\omega$ [rad/s]"
     assert ax[0].get_ylabel() == "magnitude [dB, deg/V]" and ax[1].get_ylabel() == "phase [deg]"
-    assert _labels(ax[0]) == [r"$G_p$ (actual)", r"$G_n$ (nominal)"]
+    assert legend_texts(ax[0]) == [r"$G_p$ (actual)", r"$G_n$ (nominal)"]
     # the vertical lines sit at omega_h and omega_hn
     assert ax[0].lines[2].get_xdata()[0] == PAPER.omega_h and ax[0].lines[3].get_xdata()[0] == PAPER.omega_hn
 
@@ -48,7 +36,7 @@ def test_step_responses_two_panels_with_units():
     np.testing.assert_array_equal(a1.lines[1].get_ydata(), 3 + t)
     assert a0.get_ylabel() == "angle $y$ [deg] for $u$ = 1 V" and "[deg/s]" in a1.get_ylabel()
     assert a0.get_xlabel() == a1.get_xlabel() == "t [s]"
-    assert _labels(a0) == _labels(a1) == [r"$G_p$", r"$G_n$"] and a1.lines[1].get_linestyle() == "--"
+    assert legend_texts(a0) == legend_texts(a1) == [r"$G_p$", r"$G_n$"] and a1.lines[1].get_linestyle() == "--"
 
 
 def test_model_error_draws_the_magnitude_and_marks_the_peak():
@@ -59,7 +47,7 @@ def test_model_error_draws_the_magnitude_and_marks_the_peak():
     np.testing.assert_allclose(ax.lines[0].get_xydata(), np.column_stack([w, np.abs(delta)]))
     assert ax.get_xscale() == "log" and ax.get_ylabel() == r"$|\Delta(j\omega)|$ [1]"
     np.testing.assert_array_equal(ax.lines[3].get_xydata(), [[95.0, 0.3]])
-    assert _labels(ax) == [r"$\omega_h$", r"$\omega_{hn}$", "peak"]
+    assert legend_texts(ax) == [r"$\omega_h$", r"$\omega_{hn}$", "peak"]
 
 
 def test_load_torques_panels_scale_and_legends():
@@ -74,4 +62,4 @@ def test_load_torques_panels_scale_and_legends():
     np.testing.assert_allclose(a1.lines[1].get_ydata(), u_ff * PAPER.K_t)
     np.testing.assert_allclose(a2.lines[2].get_ydata(), 1e3 * TQ["T_p"])          # mN·m
     assert a1.get_ylabel() == "torque [N·m]" and a2.get_ylabel() == "torque [mN·m]" and a2.get_xlabel() == "t [s]"
-    assert _labels(a2) == ["$T_J$", "$T_d$", "$T_p$"] and _labels(a1)[0] == r"$T_f$"
+    assert legend_texts(a2) == ["$T_J$", "$T_d$", "$T_p$"] and legend_texts(a1)[0] == r"$T_f$"

@@ -1,15 +1,12 @@
 """The figures of Chapter 3 (ehdob_core.figures.primer) draw exactly the runs they are given."""
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+from ehdob_core.figures import primer as figs
+from ehdob_core.primer import PrimerResult
 
-from ehdob_core.figures import primer as figs  # noqa: E402
-from ehdob_core.primer import PrimerResult  # noqa: E402
+from figure_support import legend_texts
 
 T = np.linspace(0, 8, 81)
 
@@ -17,16 +14,6 @@ T = np.linspace(0, 8, 81)
 def _run(k=1.0, t_reach=1.0):
     return PrimerResult(t=T, x1=k * np.cos(T), x2=-k * np.sin(T), s=k * np.exp(-T), u=np.sign(np.sin(7 * T)),
                         d=k * np.sin(T), d_u=np.zeros_like(T), t_reach=t_reach)
-
-
-@pytest.fixture(autouse=True)
-def _close():
-    yield
-    plt.close("all")
-
-
-def _labels(ax):
-    return [t.get_text() for t in ax.get_legend().get_texts()]
 
 
 def test_phase_plane_line_trajectories_and_markers():
@@ -39,7 +26,7 @@ def test_phase_plane_line_trajectories_and_markers():
     np.testing.assert_array_equal(ax.lines[6].get_xydata(), [[runs[1].x1[i], runs[1].x2[i]]])   # reached
     assert ax.lines[1].get_color() == figs.TRAJECTORY_COLORS[0] and ax.lines[4].get_color() == figs.TRAJECTORY_COLORS[1]
     assert ax.get_xlabel() == "position $x_1$" and ax.get_ylabel() == "velocity $x_2$" and ax.get_xlim() == (-3, 3)
-    assert _labels(ax) == [r"switching line $s = c x_1 + x_2 = 0$"]
+    assert legend_texts(ax) == [r"switching line $s = c x_1 + x_2 = 0$"]
 
 
 def test_reaching_draws_s_and_x1_with_reaching_lines():
@@ -49,7 +36,7 @@ def test_reaching_draws_s_and_x1_with_reaching_lines():
     np.testing.assert_array_equal(a1.lines[2].get_xydata(), np.column_stack([T, runs[0.5].s]))
     np.testing.assert_array_equal(a1.lines[3].get_xdata(), [3.0, 3.0])
     np.testing.assert_array_equal(a2.lines[1].get_ydata(), runs[0.5].x1)
-    assert _labels(a1) == ["d = -0.5", "d = +0.5"] and a1.get_xlabel() == "t [s]" and a2.get_ylabel() == "$x_1$"
+    assert legend_texts(a1) == ["d = -0.5", "d = +0.5"] and a1.get_xlabel() == "t [s]" and a2.get_ylabel() == "$x_1$"
 
 
 def test_equivalent_control_window():
@@ -60,7 +47,7 @@ def test_equivalent_control_window():
     np.testing.assert_array_equal(ax.lines[0].get_xydata(), np.column_stack([T[sl], r.u[sl]]))
     np.testing.assert_array_equal(ax.lines[1].get_ydata(), 0.5 * T[sl])
     np.testing.assert_array_equal(ax.lines[2].get_ydata(), -T[sl])
-    assert len(_labels(ax)) == 3 and ax.get_xlabel() == "t [s]"
+    assert len(legend_texts(ax)) == 3 and ax.get_xlabel() == "t [s]"
 
 
 def test_invariance_labels_and_offset():
@@ -69,7 +56,7 @@ def test_invariance_labels_and_offset():
     (ax,) = fig.axes
     np.testing.assert_array_equal(ax.lines[2].get_ydata(), 3 * np.cos(T))
     assert ax.lines[3].get_ydata()[0] == 0.2
-    assert _labels(ax) == ["matched d = 0", "matched d = 0.5 sin 2t", "unmatched $d_u$ = 0.2"]
+    assert legend_texts(ax) == ["matched d = 0", "matched d = 0.5 sin 2t", "unmatched $d_u$ = 0.2"]
 
 
 def test_chattering_two_sample_times():
@@ -90,4 +77,4 @@ def test_integral_surface_panels():
     np.testing.assert_array_equal(a1.lines[2].get_ydata(), big.x1)
     np.testing.assert_array_equal(a2.lines[1].get_ydata(), gsm.s)
     np.testing.assert_allclose(a2.lines[3].get_ydata(), big.d / 10)
-    assert _labels(a2) == ["d/10"] and len(_labels(a1)) == 3 and a2.get_ylabel() == "s"
+    assert legend_texts(a2) == ["d/10"] and len(legend_texts(a1)) == 3 and a2.get_ylabel() == "s"

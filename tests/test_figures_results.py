@@ -1,13 +1,12 @@
 """The chapter 4 figures (ehdob_core.figures.results) on short real runs."""
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 import ehdob_core as eh
 from ehdob_core import plotting, reproduce as rp
 from ehdob_core.figures import results as figs
+
+from figure_support import legend_texts
 
 
 @pytest.fixture(scope="module")
@@ -46,10 +45,9 @@ def test_sliding_prediction_draws_the_data(runs):
     assert np.array_equal(ax.lines[1].get_ydata(), pred[m]) and np.array_equal(ax.lines[2].get_ydata(), other.e[m])
     assert ax.lines[0].get_color() == plotting.color("dob+gsmc") and ax.lines[2].get_color() == plotting.color("pid+dob")
     assert ax.get_xlabel() == "t [s]" and ax.get_ylabel() == "e [deg]"
-    assert [t.get_text() for t in ax.get_legend().get_texts()][2] == "PID+DOB, simulated"
+    assert legend_texts(ax)[2] == "PID+DOB, simulated"
     with pytest.raises(ValueError, match="time grid"):
         figs.sliding_prediction(r, pred[:-1], other)
-    plt.close(fig)
 
 
 def test_switching_function_log_panel_and_band(runs):
@@ -65,4 +63,3 @@ def test_switching_function_log_panel_and_band(runs):
     assert a0.get_ylabel() == "|s| [c-weighted deg]" and a1.get_ylabel() == "e [deg]"
     with pytest.raises(ValueError, match="band"):
         figs.switching_function(r, free, forced, band=0.0)
-    plt.close(fig)

@@ -1,12 +1,11 @@
 """The chapter 7 figures (ehdob_core.figures.robustness) on synthetic Monte Carlo results."""
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 from ehdob_core import montecarlo as mc, plotting
 from ehdob_core.figures import robustness as figs
+
+from figure_support import legend_texts
 
 
 def _result(n=5, fail_at=0):
@@ -32,7 +31,6 @@ def test_rms_distribution():
     assert a0.get_ylabel() == "RMS tracking error, 0-2 s [deg]"
     with pytest.raises(ValueError):
         figs.rms_distribution(R, f[:-1])
-    plt.close(fig)
 
 
 def test_no_friction_ratio():
@@ -42,7 +40,6 @@ def test_no_friction_ratio():
     assert np.array_equal(ax.lines[0].get_xydata(), np.column_stack([Ka, ratio]))
     assert ax.lines[0].get_color() == plotting.color("pid+dob") and ax.lines[2].get_xdata()[0] == 18.0
     assert ax.get_xlabel() == "plant gain $K_a$"
-    plt.close(fig)
 
 
 def test_small_gain_sweeps_marks_unstable_runs():
@@ -54,11 +51,10 @@ def test_small_gain_sweeps_marks_unstable_runs():
     assert np.array_equal(a.lines[0].get_ydata(), sweep["omega_h"].small_gain)
     red = [l for l in a.lines if l.get_color() == figs.UNSTABLE_COLOR]
     assert np.array_equal(red[0].get_xdata(), fac[[1]])
-    legend = [t.get_text() for t in fig.axes[3].get_legend().get_texts()]
+    legend = legend_texts(fig.axes[3])
     assert "PID+DOB unstable in simulation" in legend and "with the outer loop, DOB+GSMC" in legend
     with pytest.raises(ValueError):
         figs.small_gain_sweeps(fac, {"J": _result()})
-    plt.close(fig)
 
 
 def test_wide_small_gain():
@@ -69,5 +65,4 @@ def test_wide_small_gain():
     assert a0.get_yscale() == a1.get_yscale() == "log"
     assert np.array_equal(a0.collections[1].get_offsets(), [[0.5, 3.0]])
     assert np.array_equal(a1.collections[0].get_offsets(), [[1.0, 0.3], [1.5, 0.2]])
-    assert [t.get_text() for t in a0.get_legend().get_texts()] == ["PID+DOB stable", "PID+DOB unstable"]
-    plt.close(fig)
+    assert legend_texts(a0) == ["PID+DOB stable", "PID+DOB unstable"]
