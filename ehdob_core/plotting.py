@@ -108,27 +108,25 @@ class TextStamps:
 
     def __init__(self, canvas):
         self.canvas = canvas
+        #: (key, canvas size) -> ({id(artist): (box, pixels) or None}, tick labels inside the boxes then)
         self._kept: dict = {}
-        self._where: dict = {}            # (key, size, id(artist)) -> (box, region)
 
     def full_draw(self, artists, key=None) -> None:
         """``canvas.draw()``; ``artists`` drawn from their kept pixels after the first time (per ``key``)."""
         artists = [a for a in artists if a is not None and a.get_visible()]
         size = self.canvas.get_width_height(physical=True)
         kept = self._kept.get((key, size))
-        if kept is None or len(kept[0]) != len(artists):
+        if kept is None or set(kept[0]) != {id(a) for a in artists}:
             self.canvas.draw()
             renderer = self.canvas.get_renderer()
             fig_box = self.canvas.figure.bbox
-            regions = []
+            regions = {}
             for a in artists:
                 box = a.get_window_extent(renderer).padded(1)      # the glyphs' antialiased edge
                 box = type(box).intersection(box, fig_box)
-                if box is not None:
-                    regions.append((box, self.canvas.copy_from_bbox(box)))
-                    self._where[(key, size, id(a))] = regions[-1]
+                regions[id(a)] = None if box is None else (box, self.canvas.copy_from_bbox(box))
             # tick labels already inside a kept box (kept with it): harmless while they stay as they are
-            self._kept[(key, size)] = (regions, self._tick_labels_in([b for b, _ in regions]))
+            self._kept[(key, size)] = (regions, self._tick_labels_in(regions))
             return
         regions, touching = kept
         for a in artists:
@@ -138,14 +136,16 @@ class TextStamps:
         finally:
             for a in artists:
                 a.set_visible(True)
-        if not self._tick_labels_in([b for b, _ in regions]) <= touching:
+        if not self._tick_labels_in(regions) <= touching:
             self.canvas.draw()                   # a new tick label under a kept text: draw everything
             return
-        for _, region in regions:
-            self.canvas.restore_region(region)
+        for kept_text in regions.values():
+            if kept_text is not None:
+                self.canvas.restore_region(kept_text[1])
 
-    def _tick_labels_in(self, boxes) -> set:
-        """(text, rounded extent) of every drawn tick label that overlaps one of ``boxes`` (display pixels)."""
+    def _tick_labels_in(self, regions) -> set:
+        """(text, rounded extent) of every drawn tick label that overlaps a kept text's box (display pixels)."""
+        boxes = [r[0] for r in regions.values() if r is not None]
         renderer = self.canvas.get_renderer()
         found = set()
         for ax in self.canvas.figure.axes:
@@ -164,7 +164,8 @@ class TextStamps:
         draws the rest with the artist hidden, then stamps it.  False (nothing
         done) when no pixels of it are kept.
         """
-        found = self._where.get((key, self.canvas.get_width_height(physical=True), id(artist)))
+        kept = self._kept.get((key, self.canvas.get_width_height(physical=True)))
+        found = kept[0].get(id(artist)) if kept is not None else None
         if found is None:
             return False
         self.canvas.restore_region(found[1])
@@ -173,4 +174,3 @@ class TextStamps:
     def clear(self) -> None:
         """Forget the kept pixels (after the figure's layout, size or static texts changed)."""
         self._kept.clear()
-        self._where.clear()
