@@ -304,27 +304,36 @@ def _pixels(driver, cell) -> str:
     return hashlib.sha256(img.screenshot_as_png).hexdigest()
 
 
-def _wait_new_figure(driver, cell, before: str, what: str) -> float | None:
-    """Wait until the figure's pixels differ from ``before``; return the browser latency (ms)."""
+def _wait_new_figure(driver, cell, before: str, what: str) -> dict:
+    """Wait until the figure's pixels differ from ``before``; return the update's timings (ms).
+
+    ``""``: input to new image (the latency); ``"_sent"``: input to the widget's
+    message leaving for the kernel; ``"_kernel"``: the kernel's own update
+    (recompute + redraw + PNG, from the readout's ``data-update-ms``);
+    ``"_busy"``: the page's long tasks between input and image;
+    ``"_drag_sends"``: messages sent while the mouse button was down.
+    """
     deadline = time.monotonic() + UPDATE_TIMEOUT
     while True:
         lat = driver.execute_script(_LATENCY)
         if lat is not None:
             try:
                 if _pixels(driver, cell) != before:
-                    # the kernel's own time for the update (recompute + redraw + PNG), from the readout
-                    _wait_new_figure.kernel_ms = driver.execute_script(
+                    kernel = driver.execute_script(
                         "const e = arguments[0].querySelector('[data-update-ms]');"
                         "return e ? parseFloat(e.getAttribute('data-update-ms')) : null;", cell)
-                    _wait_new_figure.sent_ms = lat[1]        # input -> the widget's message to the kernel
-                    _wait_new_figure.drag_sends = lat[2]     # messages sent while the button was down
-                    _wait_new_figure.busy_ms = lat[3]        # the page's long tasks between input and image
-                    return lat[0]
+                    return {"": lat[0], "_sent": lat[1], "_kernel": kernel, "_busy": lat[3], "_drag_sends": lat[2]}
             except Exception:                      # the old <img> was replaced while we looked
                 pass
         if time.monotonic() > deadline:
             pytest.fail(f"{what}: the figure did not change within {UPDATE_TIMEOUT:.0f} s", pytrace=False)
         time.sleep(0.05)
+
+
+def _note(record: dict, label: str, kind: str, timings: dict, parts=("", "_sent", "_kernel", "_busy")) -> None:
+    """Append one update's timings (:func:`_wait_new_figure`) under ``record[label][kind + part]``."""
+    for part in parts:
+        record.setdefault(label, {}).setdefault(kind + part, []).append(timings[part])
 
 
 _IDLE = """
@@ -374,14 +383,11 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
         driver.execute_script("arguments[0].focus();", handle)
         driver.switch_to.active_element.send_keys(Keys.ARROW_LEFT if at_max else Keys.ARROW_RIGHT)
         what = f"{name}, slider {label!r}, arrow key {i + 1}"
-        lat = _wait_new_figure(driver, cell, before_px, what)
+        timings = _wait_new_figure(driver, cell, before_px, what)
         assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
         assert driver.execute_script("return document.activeElement === arguments[0];", handle), \
             f"{what}: the key moved the focus away from the slider"
-        record.setdefault(label, {}).setdefault("keyboard", []).append(lat)
-        record[label].setdefault("keyboard_sent", []).append(_wait_new_figure.sent_ms)
-        record[label].setdefault("keyboard_kernel", []).append(_wait_new_figure.kernel_ms)
-        record[label].setdefault("keyboard_busy", []).append(_wait_new_figure.busy_ms)
+        _note(record, label, "keyboard", timings)
     track = slider.find_element(By.CSS_SELECTOR, ".noUi-target")
     width = track.size["width"]
     frac = float(handle.get_attribute("aria-valuenow")) - float(handle.get_attribute("aria-valuemin"))
@@ -398,7 +404,7 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
     ActionChains(driver).click_and_hold(handle).move_by_offset(dx // 2, 0).move_by_offset(dx - dx // 2, 0) \
         .release().perform()
     what = f"{name}, slider {label!r}, mouse drag"
-    lat = _wait_new_figure(driver, cell, before_px, what)
+    timings = _wait_new_figure(driver, cell, before_px, what)
     if prof:
         profile = driver.execute_cdp_cmd("Profiler.stop", {})["profile"]
         nodes = {n["id"]: n for n in profile["nodes"]}
@@ -411,11 +417,7 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
         top = sorted(self_ms.items(), key=lambda kv: -kv[1])[:25]
         print(f"\nPROFILE {name} {label}: " + "\n  ".join(f"{v:7.1f} ms  {k}" for k, v in top))
     assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
-    record.setdefault(label, {}).setdefault("mouse", []).append(lat)
-    record[label].setdefault("mouse_sent", []).append(_wait_new_figure.sent_ms)
-    record[label].setdefault("mouse_kernel", []).append(_wait_new_figure.kernel_ms)
-    record[label].setdefault("mouse_busy", []).append(_wait_new_figure.busy_ms)
-    record[label].setdefault("mouse_drag_sends", []).append(_wait_new_figure.drag_sends)
+    _note(record, label, "mouse", timings, parts=("", "_sent", "_kernel", "_busy", "_drag_sends"))
 
 
 def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
@@ -431,22 +433,17 @@ def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
     driver.execute_script("arguments[0].scrollIntoView({block: 'center'}); arguments[0].focus();", select)
     driver.switch_to.active_element.send_keys(Keys.ARROW_DOWN)
     what = f"{name}, drop-down {label!r}, arrow key"
-    lat = _wait_new_figure(driver, cell, before_px, what)
+    timings = _wait_new_figure(driver, cell, before_px, what)
     assert select.get_attribute("value") != before_v, f"{what}: the selection did not move"
-    record.setdefault(label, {}).setdefault("keyboard", []).append(lat)
-    record[label].setdefault("keyboard_sent", []).append(_wait_new_figure.sent_ms)
-    record[label].setdefault("keyboard_kernel", []).append(_wait_new_figure.kernel_ms)
+    _note(record, label, "keyboard", timings)
     before_v, before_px = select.get_attribute("value"), _pixels(driver, cell)
     target = next(i for i, o in enumerate(sel.options) if o.get_attribute("value") != before_v
                   and "unsafe" not in o.text)
     sel.select_by_index(target)                   # selenium clicks the option
     what = f"{name}, drop-down {label!r}, mouse"
-    lat = _wait_new_figure(driver, cell, before_px, what)
+    timings = _wait_new_figure(driver, cell, before_px, what)
     assert select.get_attribute("value") != before_v, f"{what}: the selection did not move"
-    record.setdefault(label, {}).setdefault("mouse", []).append(lat)
-    record[label].setdefault("mouse_sent", []).append(_wait_new_figure.sent_ms)
-    record[label].setdefault("mouse_kernel", []).append(_wait_new_figure.kernel_ms)
-    record[label].setdefault("mouse_busy", []).append(_wait_new_figure.busy_ms)
+    _note(record, label, "mouse", timings)
 
 
 def _visible(elements):
