@@ -16,8 +16,8 @@ which
 * sets the book's figure style (sizes, fonts, the scheme colours and line
   styles of :mod:`ehdob_core.schemes`);
 * in a live Jupyter server, keeps the arrow keys in a focused slider
-  (:func:`ehdob_core.sliders.keyboard_fix`: Notebook 7's command mode would
-  take them).
+  (Notebook 7's command mode would take them) and keeps the end of a slider's
+  mouse drag from restyling the whole page (:func:`ehdob_core.sliders.live_page_fix`).
 
 Outside an IPython kernel (a plain ``python`` script, the tests) it only sets
 the style and the BLAS limit.
@@ -90,11 +90,12 @@ def setup(*, blas_threads: int = 1) -> None:
     if in_kernel():
         from .kernel_free import in_live_jupyter
         if in_live_jupyter():
-            # Notebook 7 takes the arrow keys before a focused slider; this keeps them in the
-            # slider (a script output, shown only in a Jupyter server, never in the book)
+            # Notebook 7 takes the arrow keys before a focused slider, and a slider's mouse drag
+            # restyles the whole page when it ends; this fixes both (a script output, shown only
+            # in a Jupyter server, never in the book)
             from IPython.display import display
-            from .sliders import keyboard_fix
-            display(keyboard_fix())
+            from .sliders import live_page_fix
+            display(live_page_fix())
 
 
 def fmt_complex(z, digits: int = 3) -> str:

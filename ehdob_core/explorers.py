@@ -51,13 +51,13 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import NullLocator
 
 from . import dob, gsmc, kernel_free, plant, plotting, schemes, sliders
-from .sliders import KEYBOARD_JS, keyboard_fix
+from .sliders import KEYBOARD_JS, CURSOR_JS, live_page_fix
 from .params import PAPER, PaperParams
 from .reference import SineReference
 from .simulate import SimulationDiverged, simulate, single_blas_thread
 
 __all__ = ["Explorer", "DobTauExplorer", "GsmcExplorer", "dob_tau_explorer", "gsmc_explorer",
-           "KEYBOARD_JS", "keyboard_fix"]
+           "KEYBOARD_JS", "CURSOR_JS", "live_page_fix"]
 
 
 # ---------------------------------------------------------------------------
@@ -276,7 +276,7 @@ class Explorer:
 
         if kernel_free.in_live_jupyter():
             display(self.ui)
-            display(keyboard_fix())
+            display(live_page_fix())
         else:
             display(self.kernel_free())
 

@@ -36,10 +36,11 @@ Functions
     live slider.
 :func:`format_value`
     "15 ms", "0.5 V": the readout of a value.
-:func:`keyboard_fix`
+:func:`live_page_fix`
     Display it once on a notebook page with sliders: the arrow keys then move
     a focused slider in Notebook 7 too (its command mode takes them otherwise;
-    see :data:`KEYBOARD_JS`).
+    see :data:`KEYBOARD_JS`), and the end of a mouse drag no longer restyles
+    the whole page (:data:`CURSOR_JS`).
 
 Examples
 --------
@@ -63,7 +64,7 @@ from .params import PAPER
 from .checks import TAU_MIN
 
 __all__ = ["SliderSpec", "SLIDERS", "spec", "widget", "frame_values", "frame_axis", "format_value",
-           "series", "KEYBOARD_JS", "keyboard_fix"]
+           "series", "KEYBOARD_JS", "CURSOR_JS", "live_page_fix"]
 
 
 def series(lo: float, hi: float, mantissas: Sequence[float] = (1, 2, 5)) -> tuple[float, ...]:
@@ -486,8 +487,42 @@ KEYBOARD_JS = r"""
 """
 
 
-def keyboard_fix():
-    """An ``IPython.display.Javascript`` that keeps arrow keys in ipywidgets sliders (see :data:`KEYBOARD_JS`)."""
+# ---------------------------------------------------------------------------
+# mouse: the end of a slider drag restyled the whole notebook page
+# ---------------------------------------------------------------------------
+#: Installed with :data:`KEYBOARD_JS`.  noUiSlider (the slider of ipywidgets)
+#: sets ``document.body.style.cursor`` to the handle's cursor when a mouse drag
+#: starts and clears it when the drag ends.  ``cursor`` is an inherited
+#: property, so each of the two changes makes the browser recompute the style
+#: of every element of the page: measured in Notebook 7 with every cell in the
+#: DOM, 8,202 elements and 180-310 ms of the page's main thread after the mouse
+#: release on chapter 2's τ slider (the kernel's update took 25 ms).  A rule of
+#: specificity 0 (``:where``: any rule of the page still wins) gives the
+#: children of ``<body>`` the cursor they had anyway (``auto``), so a change of
+#: the body's own cursor stops there.  What it costs: while the button is held,
+#: the pointer keeps the page's own cursors instead of the handle's.
+#: (Lumino's own drags set ``cursor: inherit !important`` on every element,
+#: which still wins.)
+CURSOR_JS = r"""
+(function () {
+  if (document.getElementById("ehdob-drag-cursor")) { return; }
+  var st = document.createElement("style");
+  st.id = "ehdob-drag-cursor";
+  st.textContent = ":where(body > *) { cursor: auto; }";
+  document.head.appendChild(st);
+})();
+"""
+
+
+def live_page_fix():
+    """An ``IPython.display.Javascript`` for a live Jupyter page with sliders.
+
+    Arrow keys stay in a focused slider in Notebook 7 (:data:`KEYBOARD_JS`)
+    and the end of a mouse drag no longer restyles the whole page
+    (:data:`CURSOR_JS`).  Displayed once by :func:`ehdob_core.chapter.setup`
+    and by every explorer and the dashboard in a Jupyter server (the scripts
+    return at once when already installed).
+    """
     from IPython.display import Javascript
 
-    return Javascript(KEYBOARD_JS)
+    return Javascript(KEYBOARD_JS + CURSOR_JS)

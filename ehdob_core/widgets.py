@@ -694,7 +694,7 @@ class TuningDashboard:
 
         if kernel_free.in_live_jupyter():
             display(self.ui)
-            display(sliders.keyboard_fix())
+            display(sliders.live_page_fix())
         else:
             display(Image(self.book_png(), format="png"))
 

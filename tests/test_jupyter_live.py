@@ -21,7 +21,6 @@ Environment: ``EHDOB_LIVE_NOTEBOOKS`` (a folder of chapter notebooks to use
 instead of ``notebooks/``, e.g. edited copies), ``EHDOB_LIVE_FRONTEND``
 (``lab`` or ``notebook``: open every chapter in that front end),
 ``EHDOB_LIVE_KEEP`` (keep the server's log in ``tests/artifacts``),
-``EHDOB_LIVE_PROFILE`` (print the page's CPU profile of each mouse drag),
 ``EHDOB_LIVE_WINDOWING`` (the notebook's ``windowingMode``; default ``none``,
 every cell in the DOM, which the test needs to find the explorers in
 JupyterLab; Jupyter's own default is ``contentVisibility``).
@@ -29,7 +28,10 @@ JupyterLab; Jupyter's own default is ``contentVisibility``).
 Each latency is split: when the widget's message left for the kernel
 (``*_sent``), the kernel's own update time (``*_kernel``, from the readout's
 ``data-update-ms``) and the page's main-thread long tasks between the input
-and the new image (``*_busy``).
+and the new image (``*_busy``).  Every mouse drag is traced (tests/timeline_trace.py):
+the largest style recalculation after the release (``mouse_restyled``, elements) must
+stay below a tenth of the page's elements -- the end of a noUiSlider drag once
+restyled the whole page (:data:`ehdob_core.sliders.CURSOR_JS`).
 """
 from __future__ import annotations
 
@@ -49,6 +51,7 @@ from pathlib import Path
 import pytest
 
 import browser_support as bs
+import timeline_trace
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -66,6 +69,9 @@ if os.environ.get("EHDOB_LIVE_FRONTEND") in ("lab", "notebook"):      # one fron
 RUN_ALL_TIMEOUT = 300.0
 UPDATE_TIMEOUT = 30.0
 KEY_PRESSES = 2          # per slider, then one mouse drag
+#: a mouse release may restyle at most this share of the page's elements (the slider, the
+#: readout, the new image: a few dozen; the whole page was restyled before CURSOR_JS)
+RESTYLE_SHARE = 0.1
 TIMINGS: dict = {}
 
 
@@ -396,28 +402,21 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
     before_v, before_px = value(), _pixels(driver, cell)
     driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", handle)
     _settle(driver)
-    prof = os.environ.get("EHDOB_LIVE_PROFILE")
-    if prof:
-        driver.execute_cdp_cmd("Profiler.enable", {})
-        driver.execute_cdp_cmd("Profiler.setSamplingInterval", {"interval": 200})
-        driver.execute_cdp_cmd("Profiler.start", {})
-    ActionChains(driver).click_and_hold(handle).move_by_offset(dx // 2, 0).move_by_offset(dx - dx // 2, 0) \
-        .release().perform()
-    what = f"{name}, slider {label!r}, mouse drag"
-    timings = _wait_new_figure(driver, cell, before_px, what)
-    if prof:
-        profile = driver.execute_cdp_cmd("Profiler.stop", {})["profile"]
-        nodes = {n["id"]: n for n in profile["nodes"]}
-        dt = dict(zip(profile["samples"], profile["timeDeltas"]))
-        self_ms: dict = {}
-        for sid, d in zip(profile["samples"], profile["timeDeltas"]):
-            cf = nodes[sid]["callFrame"]
-            key = f'{cf["functionName"] or "(anon)"} {cf["url"].rsplit("/", 1)[-1]}:{cf["lineNumber"]}'
-            self_ms[key] = self_ms.get(key, 0) + d / 1e3
-        top = sorted(self_ms.items(), key=lambda kv: -kv[1])[:25]
-        print(f"\nPROFILE {name} {label}: " + "\n  ".join(f"{v:7.1f} ms  {k}" for k, v in top))
+    n_elements = driver.execute_script("return document.getElementsByTagName('*').length;")
+    with timeline_trace.Trace(driver) as trace:
+        ActionChains(driver).click_and_hold(handle).move_by_offset(dx // 2, 0).move_by_offset(dx - dx // 2, 0) \
+            .release().perform()
+        what = f"{name}, slider {label!r}, mouse drag"
+        timings = _wait_new_figure(driver, cell, before_px, what)
+    after_up = trace.summary("mouseup")
+    timings["_restyled"] = after_up["restyled"]
+    # the end of a drag restyles the slider and the figure, not the page: noUiSlider's body cursor
+    # reset restyled every element (8,202 in chapter 02) until ehdob_core.sliders.CURSOR_JS
+    assert after_up["restyled"] < RESTYLE_SHARE * n_elements, (
+        f"{what}: the mouse release restyled {after_up['restyled']} of the page's {n_elements} elements "
+        f"({after_up['restyle_ms']} ms); most frequent reasons: {after_up['invalidations']}")
     assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
-    _note(record, label, "mouse", timings, parts=("", "_sent", "_kernel", "_busy", "_drag_sends"))
+    _note(record, label, "mouse", timings, parts=("", "_sent", "_kernel", "_busy", "_drag_sends", "_restyled"))
 
 
 def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:
@@ -543,10 +542,11 @@ def _median(xs):
 def _summary(kind, kinds) -> str:
     """'mouse median 140 ms (n=1, message sent after 1 ms, kernel 60 ms)'."""
     parts = [f"n={len(kinds[kind])}"]
-    for suffix, what in (("_sent", "message sent after"), ("_kernel", "kernel"), ("_busy", "page busy")):
+    for suffix, what, unit in (("_sent", "message sent after", "ms"), ("_kernel", "kernel", "ms"),
+                               ("_busy", "page busy", "ms"), ("_restyled", "restyled", "elements")):
         m = _median(kinds.get(kind + suffix, []))
         if m is not None:
-            parts.append(f"{what} {m:.0f} ms")
+            parts.append(f"{what} {m:.0f} {unit}")
     return f"{kind} median {_median(kinds[kind]):.0f} ms ({', '.join(parts)})"
 
 
@@ -560,7 +560,7 @@ def _record(name, frontend, t_run, record):
                                             median_ms=None if _median(v) is None else round(_median(v), 1))
                                     for k, v in kinds.items()}
         lines.append("  " + label + ": " + ", ".join(_summary(k, kinds) for k in kinds
-                                                      if not k.endswith(("_sent", "_sends", "_kernel", "_busy"))))
+                                                      if not k.endswith(("_sent", "_sends", "_kernel", "_busy", "_restyled"))))
     TIMINGS[name] = entry
     bs.ARTIFACTS.mkdir(parents=True, exist_ok=True)
     out = bs.ARTIFACTS / "jupyter_live.json"
