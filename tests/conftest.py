@@ -32,7 +32,13 @@ def _skip_or_fail_without_browser() -> None:
 
 @pytest.fixture(scope="session")
 def book_html_dir():
-    """book/_build/html; fails (never skips) when the book has not been built."""
+    """book/_build/html; fails (never skips) when the book has not been built.
+
+    Under scripts/test.sh the book is built while the tests run: this fixture waits
+    for its HTML pages (:func:`browser_support.wait_for_book_build`); the tests that use
+    it are collected last (:func:`pytest_collection_modifyitems`).
+    """
+    bs.wait_for_book_build("html")
     index = bs.BOOK_HTML / "index.html"
     if not index.is_file():
         pytest.fail(f"{index} is missing: build the book first with `bash scripts/build_book.sh` "
@@ -148,7 +154,17 @@ def pytest_collection_modifyitems(config, items):
     * the tests of one expensive session fixture (:data:`_SHARED`);
     * the tiny-book self-test of the reader view (it asks for its book by name).
     Without xdist the marks do nothing.
+
+    The tests that read the built book (fixture ``book_html_dir``) go last, those of the
+    PDF (fixture ``pdf``) after them, each in their collected order: scripts/test.sh builds
+    the book, then its PDF, while the others run.
     """
+    def needs(item):
+        names = getattr(item, "fixturenames", ())
+        # the longest of them (one visit of every page, minutes) first, the others beside it
+        return 3 if "pdf" in names else 1 if "book_visit" in names else 2 if "book_html_dir" in names else 0
+
+    items.sort(key=needs)   # stable
     for item in items:
         group = None
         if item.fspath.ext == ".ipynb":

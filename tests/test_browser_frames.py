@@ -23,7 +23,6 @@ from ehdob_core import frames as F
 pytestmark = pytest.mark.browser
 
 GRID = {"tau": (0.006, 0.015, 0.03), "q": (0.25, 1.0), "k_preset": ("paper", "poles-30")}
-BOOK_PAGE = bs.BOOK_HTML / "notebooks" / "05-interactive-tuning.html"
 
 _STATE_JS = """
 const root = arguments[0];
