@@ -111,7 +111,9 @@ def clean_tiny_book(tmp_path_factory):
     from test_book_build import GOOD_CELL, SETUP_CELL, _build, _make_book
 
     book = _make_book(tmp_path_factory.mktemp("clean-book"), cells=(GOOD_CELL, SETUP_CELL), figure=True)
-    return book, _build(book, MPLBACKEND="Agg")
+    # the marker of another book's background build (scripts/test.sh): this build must not write it
+    foreign = tmp_path_factory.mktemp("other-book") / "_build" / ".build-html-done"
+    return book, _build(book, MPLBACKEND="Agg", EHDOB_HTML_DONE_FILE=str(foreign))
 
 
 @pytest.fixture(scope="session")
