@@ -65,12 +65,6 @@ if [[ ! -f "$INDEX" ]]; then
   echo "build_book: FAILED: $INDEX was not written" >&2
   exit 1
 fi
-# scripts/test.sh builds the book while the tests run: the tests of the HTML pages start now.
-# Only for the marker of this book (under its _build/): a tiny test book built by a test
-# inherits the variable and must not announce the real book
-if [[ -n "${EHDOB_HTML_DONE_FILE:-}" && "$(dirname "$EHDOB_HTML_DONE_FILE")" == "$BOOK/_build" ]]; then
-  echo 0 >"$EHDOB_HTML_DONE_FILE"
-fi
 t_pdf=$SECONDS
 bash "$ROOT/scripts/build_pdf.sh"   # the whole book as one PDF: singlehtml + headless chromium
 echo "build_book: built in $((t_pdf - t_build)) s, PDF in $((SECONDS - t_pdf)) s (total $((SECONDS - t_start)) s)"

@@ -60,40 +60,6 @@ CHROMIUM_FLAGS = (
 )
 
 
-#: how long a test that reads the built book waits for scripts/test.sh's background build, s
-BOOK_BUILD_WAIT = 3600.0
-
-
-def wait_for_book_build(part: str = "html") -> None:
-    """Wait for scripts/test.sh's background book build: its HTML pages, or all of it (``"pdf"``).
-
-    ``EHDOB_HTML_DONE_FILE`` is written when the HTML pages are built,
-    ``EHDOB_BOOK_BUILD_STATUS`` (the build's exit status) when the whole build
-    (HTML, then the PDF) ends.  Fails, never skips, when the build failed.
-    Without the variables (pytest run by hand) the book was built before: no wait.
-    """
-    import pytest
-
-    if part not in ("html", "pdf"):
-        raise ValueError(f"part must be 'html' or 'pdf', not {part!r}")
-    status_env = os.environ.get("EHDOB_BOOK_BUILD_STATUS")
-    if not status_env:
-        return
-    status_file = Path(status_env)
-    html_file = Path(os.environ.get("EHDOB_HTML_DONE_FILE") or status_env)
-    deadline = time.monotonic() + BOOK_BUILD_WAIT
-    while not status_file.is_file() and not (part == "html" and html_file.is_file()):
-        if time.monotonic() > deadline:
-            pytest.fail(f"the book build did not finish within {BOOK_BUILD_WAIT:.0f} s", pytrace=False)
-        time.sleep(1.0)
-    if part == "html" and html_file.is_file():
-        return
-    status = status_file.read_text().strip()
-    if status != "0":
-        pytest.fail(f"the book build failed (exit {status}): scripts/test.sh prints its log "
-                    "(book/_build/build.log) after the tests", pytrace=False)
-
-
 def browser_available() -> bool:
     return CHROMIUM.is_file() and os.access(CHROMIUM, os.X_OK) and CHROMEDRIVER.is_file() and os.access(CHROMEDRIVER, os.X_OK)
 

@@ -32,13 +32,7 @@ def _skip_or_fail_without_browser() -> None:
 
 @pytest.fixture(scope="session")
 def book_html_dir():
-    """book/_build/html; fails (never skips) when the book has not been built.
-
-    Under scripts/test.sh the book is built while the tests run: this fixture waits
-    for its HTML pages (:func:`browser_support.wait_for_book_build`); the tests that use
-    it are collected last (:func:`pytest_collection_modifyitems`).
-    """
-    bs.wait_for_book_build("html")
+    """book/_build/html; fails (never skips) when the book has not been built."""
     index = bs.BOOK_HTML / "index.html"
     if not index.is_file():
         pytest.fail(f"{index} is missing: build the book first with `bash scripts/build_book.sh` "
@@ -111,9 +105,7 @@ def clean_tiny_book(tmp_path_factory):
     from test_book_build import GOOD_CELL, SETUP_CELL, _build, _make_book
 
     book = _make_book(tmp_path_factory.mktemp("clean-book"), cells=(GOOD_CELL, SETUP_CELL), figure=True)
-    # the marker of another book's background build (scripts/test.sh): this build must not write it
-    foreign = tmp_path_factory.mktemp("other-book") / "_build" / ".build-html-done"
-    return book, _build(book, MPLBACKEND="Agg", EHDOB_HTML_DONE_FILE=str(foreign))
+    return book, _build(book, MPLBACKEND="Agg")
 
 
 @pytest.fixture(scope="session")
@@ -156,17 +148,7 @@ def pytest_collection_modifyitems(config, items):
     * the tests of one expensive session fixture (:data:`_SHARED`);
     * the tiny-book self-test of the reader view (it asks for its book by name).
     Without xdist the marks do nothing.
-
-    The tests that read the built book (fixture ``book_html_dir``) go last, those of the
-    PDF (fixture ``pdf``) after them, each in their collected order: scripts/test.sh builds
-    the book, then its PDF, while the others run.
     """
-    def needs(item):
-        names = getattr(item, "fixturenames", ())
-        # the longest of them (one visit of every page, minutes) first, the others beside it
-        return 3 if "pdf" in names else 1 if "book_visit" in names else 2 if "book_html_dir" in names else 0
-
-    items.sort(key=needs)   # stable
     for item in items:
         group = None
         if item.fspath.ext == ".ipynb":

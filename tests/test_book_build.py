@@ -77,15 +77,12 @@ def _make_book(dest: Path, *, cells=(GOOD_CELL,), figure: bool = False, sphinx_w
 
 
 def _build(book: Path, **env_extra) -> subprocess.CompletedProcess:
-    # not the markers of scripts/test.sh's background build of the real book (tests/browser_support.py)
-    env = {k: v for k, v in os.environ.items() if k not in ("EHDOB_HTML_DONE_FILE", "EHDOB_BOOK_BUILD_STATUS")}
+    env = dict(os.environ)
     env.update(EHDOB_BOOK_DIR=str(book), EHDOB_SKIP_SETUP="1", EHDOB_VENV=sys.prefix, **env_extra)
-    proc = subprocess.run(
+    return subprocess.run(
         ["bash", str(ROOT / "scripts" / "build_book.sh")],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=600, check=False,
     )
-    proc.args_env = env_extra          # what the test asked for, beside the inherited environment
-    return proc
 
 
 def _log(proc: subprocess.CompletedProcess) -> str:
@@ -100,10 +97,6 @@ def test_clean_copy_builds(clean_tiny_book):
     assert proc.stdout.strip().splitlines()[-1] == str(index), "build_book.sh must print index.html's absolute path last"
     page = (book / "_build" / "html" / "notebooks" / "tiny.html").read_text(encoding="utf8")
     assert "the answer is 42" in page, "the notebook was not executed during the build"
-    # scripts/test.sh's "HTML pages built" marker belongs to the book it names: a test's tiny book,
-    # which inherits the variable, must not announce the real book (its page tests would start early)
-    foreign = Path(proc.args_env["EHDOB_HTML_DONE_FILE"])
-    assert not foreign.exists(), f"the tiny book's build wrote another book's marker {foreign}"
 
 
 def test_failing_cell_fails_the_build(tmp_path):

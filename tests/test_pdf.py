@@ -42,7 +42,6 @@ def _run(*cmd: str) -> str:
 
 @pytest.fixture(scope="module")
 def pdf(book_html_dir) -> Path:
-    bs.wait_for_book_build("pdf")          # scripts/test.sh builds the PDF after the HTML pages
     path = book_html_dir / PDF_REL
     if not path.is_file():
         pytest.fail(f"{path} is missing: scripts/build_book.sh builds it (scripts/build_pdf.sh)", pytrace=False)
@@ -60,7 +59,7 @@ def pages(pdf) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def toc(pdf) -> list[dict]:
+def toc() -> list[dict]:
     if not TOC_JSON.is_file():
         pytest.fail(f"{TOC_JSON} is missing: scripts/build_pdf.sh writes it", pytrace=False)
     return json.loads(TOC_JSON.read_text(encoding="utf8"))
