@@ -51,13 +51,12 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import NullLocator
 
 from . import dob, gsmc, kernel_free, plant, plotting, schemes, sliders
-from .sliders import KEYBOARD_JS, CURSOR_JS, live_page_fix
+from .sliders import live_page_fix
 from .params import PAPER, PaperParams
 from .reference import SineReference
 from .simulate import SimulationDiverged, simulate, single_blas_thread
 
-__all__ = ["Explorer", "DobTauExplorer", "GsmcExplorer", "dob_tau_explorer", "gsmc_explorer",
-           "KEYBOARD_JS", "CURSOR_JS", "live_page_fix"]
+__all__ = ["Explorer", "DobTauExplorer", "GsmcExplorer", "dob_tau_explorer", "gsmc_explorer"]
 
 
 # ---------------------------------------------------------------------------
