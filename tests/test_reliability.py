@@ -182,16 +182,24 @@ def _text_outputs(nb):
 
 
 @pytest.mark.slow
-def test_monte_carlo_notebook_is_reproducible(tmp_path):
+def test_monte_carlo_notebook_is_reproducible(book_html_dir):
+    """A fresh execution of the seeded chapter prints what the book build's execution printed.
+
+    Two processes, started apart (the book's build and this test), must agree
+    to the character; the book's executed copy saves a second execution here.
+    """
     import nbformat
     from nbclient import NotebookClient
 
     src = ROOT / "notebooks" / "07-robustness-monte-carlo.ipynb"
-    runs = []
-    for _ in range(2):
-        nb = nbformat.read(src, as_version=4)
-        NotebookClient(nb, timeout=600, kernel_name="python3",
-                       resources={"metadata": {"path": str(src.parent)}}).execute()
-        runs.append(_text_outputs(nb))
-    assert runs[0] == runs[1]
-    assert sum(1 for o in runs[0] if any(o)) > 5      # it printed/glued numbers to compare
+    built = ROOT / "book" / "_build" / "jupyter_execute" / "notebooks" / src.name
+    assert built.is_file(), f"{built} missing: build the book (scripts/build_book.sh)"
+    book_nb = nbformat.read(built, as_version=4)
+    nb = nbformat.read(src, as_version=4)
+    assert [c.source for c in book_nb.cells] == [c.source for c in nb.cells], \
+        f"{built} is older than {src}: rebuild the book (scripts/build_book.sh)"
+    NotebookClient(nb, timeout=600, kernel_name="python3",
+                   resources={"metadata": {"path": str(src.parent)}}).execute()
+    fresh, book = _text_outputs(nb), _text_outputs(book_nb)
+    assert fresh == book
+    assert sum(1 for o in fresh if any(o)) > 5      # it printed/glued numbers to compare
