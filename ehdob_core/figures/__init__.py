@@ -14,7 +14,9 @@ Rules of the modules below (the tests check them):
   objects, dicts of them); it does not simulate, so it can be tested on
   small synthetic data;
 * it returns the :class:`matplotlib.figure.Figure` it drew (``plt.subplots``,
-  so a chapter's inline backend shows it);
+  so a chapter's inline backend shows it), laid out by the layout it declares
+  where it creates the figure (``layout="tight"``: applied at every draw, so
+  the figure is laid out at the dpi it is saved at);
 * colours, line styles and labels of the schemes come from
   :mod:`ehdob_core.plotting` (the registry), the book's fonts from
   :data:`ehdob_core.chapter.BOOK_RC`;

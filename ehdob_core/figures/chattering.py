@@ -39,7 +39,7 @@ def phi_sweep(phis, curve, refs, phi_tau):
         φ_τ = c b_n q τ, deg (dotted vertical line): the layer whose time
         constant equals the DOB's τ.
     """
-    fig, ax = plt.subplots(2, 1, figsize=(10, 7.5), sharex=True)
+    fig, ax = plt.subplots(2, 1, figsize=(10, 7.5), sharex=True, layout="tight")
     for name, ls_, col in (("A", "-", "C0"), ("B", "--", "C1")):
         rms_, tv_ = np.asarray(curve[name]).T
         r_sgn = refs[name]["sgn"][0]
@@ -57,7 +57,6 @@ def phi_sweep(phis, curve, refs, phi_tau):
     ax[1].set_ylabel("RMS error / RMS error with sgn"); ax[1].set_title("accuracy (1-2 s)")
     for a in ax:  # legends right of the axes, clear of the reference lines
         a.legend(fontsize=9.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.tight_layout()
     return fig
 
 
@@ -72,7 +71,7 @@ def tradeoff(phis, curve, refs):
         The sweep and its reference runs (markers), see the module's docstring.
     """
     phis = np.asarray(phis)
-    fig, ax = plt.subplots(2, 1, figsize=(9, 8))
+    fig, ax = plt.subplots(2, 1, figsize=(9, 8), layout="tight")
     for a, name in zip(ax, ("A", "B")):
         rms_, tv_ = np.asarray(curve[name]).T
         a.semilogx(tv_, rms_, "-", marker=".", color="C0", label="sat($s/\\varphi$)")
@@ -85,7 +84,6 @@ def tradeoff(phis, curve, refs):
             a.plot(t_v, r_, m_, color=c_, ms=8, mfc="none", mew=1.5, label=lab)
         a.set_xlabel("total variation of v, 1-2 s [V] (chattering)"); a.set_ylabel("RMS tracking error, 1-2 s [deg]")
         a.set_title(f"trade-off, scenario {name}"); a.grid(alpha=0.3, which="both"); a.legend(fontsize=7)
-    fig.tight_layout()
     return fig
 
 
@@ -103,7 +101,7 @@ def digital_layer(dig, phis, curve):
     phis, curve : array_like, dict
         The continuous-time sweep (grey), as in :func:`phi_sweep`.
     """
-    fig, ax = plt.subplots(2, 1, figsize=(9, 7.5))
+    fig, ax = plt.subplots(2, 1, figsize=(9, 7.5), layout="tight")
     for a, name in zip(ax, dig):
         d = dig[name]
         a.loglog(d["grid"], d["vals"][:, 1], "o-", ms=3, label=f"sat, digital, $T_s$ = {d['Ts'] * 1e3:g} ms")
@@ -112,5 +110,4 @@ def digital_layer(dig, phis, curve):
         a.axvline(d["phi_c"], color="C3", ls="--", lw=0.8, label="critical layer $\\varphi_c$")
         a.set_xlabel(PHI_LABEL); a.set_ylabel("total variation of v, 1-2 s [V]")
         a.set_title(f"scenario {name}"); a.grid(alpha=0.3, which="both"); a.legend(fontsize=7)
-    fig.tight_layout()
     return fig

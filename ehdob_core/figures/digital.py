@@ -33,7 +33,7 @@ def spectral_radius_vs_Ts(Ts_grid, rho, Tc):
     coincides with DOB+GSMC.
     """
     Ts_ms = np.asarray(Ts_grid) * 1e3
-    fig, ax = plt.subplots(figsize=(8, 3.8))
+    fig, ax = plt.subplots(figsize=(8, 3.8), layout="tight")
     for s, rho_s in rho.items():
         gs = s == "gsmc"                       # dashed, hollow markers, on top: it coincides with DOB+GSMC
         ax.loglog(Ts_ms, rho_s, marker="o", ms=7 if gs else 3, mfc="none" if gs else None,
@@ -44,7 +44,6 @@ def spectral_radius_vs_Ts(Ts_grid, rho, Tc):
     ax.set_ylabel(r"spectral radius $\rho$ of the sampled loop")
     ax.set_title("Stable below the line $\\rho = 1$; dotted: the critical sample times")
     ax.grid(alpha=0.3, which="both"); ax.legend(fontsize="small")
-    fig.tight_layout()
     return fig
 
 
@@ -64,14 +63,13 @@ def dob_held_vs_emulation(Ts, held, emul, rms_cont, scheme: str = "pid+dob"):
         Scheme whose registry colour the held-command curve takes.
     """
     x = np.asarray(Ts) * 1e3
-    fig, ax = plt.subplots(figsize=(7, 3.4))
+    fig, ax = plt.subplots(figsize=(7, 3.4), layout="tight")
     ax.semilogx(x, held, "o-", color=plotting.color(scheme), label="held command (the plant's $v_k$)")
     ax.semilogx(x, emul, "s--", color="0.35", label="emulation of the continuous controller")
     ax.axhline(rms_cont, color="k", ls=":", lw=1, label="continuous time")
     ax.set_xlabel("sample time $T_s$ [ms]"); ax.set_ylabel("RMS error, 1-2 s [deg]")
     ax.set_title("PID+DOB: the digital DOB fed with the applied command, or emulated")
     ax.grid(alpha=0.3, which="both"); ax.legend(fontsize=8)
-    fig.tight_layout()
     return fig
 
 
@@ -111,7 +109,7 @@ def critical_runs(r_lo, r_hi, t_div, pid_runs, below: float = 0.99, above: float
     Panels: |e| of DOB+GSMC (top left), |v_k| at the samples (top right),
     v over 1.5 ms from t = 4 ms (bottom right), |e| of the PID runs (bottom left).
     """
-    fig, ax = plt.subplots(2, 2, figsize=(11, 6.5))
+    fig, ax = plt.subplots(2, 2, figsize=(11, 6.5), layout="tight")
     _critical_gsmc(ax, r_lo, r_hi, t_div, below, above)
     for (lab, r_), col, z in zip(pid_runs.items(), ("C0", "C1", "C3"), (3, 2, 1)):   # the diverging run at the back
         m = np.isfinite(r_.e)
@@ -126,7 +124,6 @@ def critical_runs(r_lo, r_hi, t_div, pid_runs, below: float = 0.99, above: float
     ax[1, 1].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))   # outside: v fills the panel
     for a in (ax[0, 0], ax[0, 1], ax[1, 0]):
         a.set_xlabel("t [s]")
-    fig.tight_layout()
     return fig
 
 
@@ -149,7 +146,7 @@ def sampled_relay(Ts, rate, tv, amp, cont, Tc, traces):
         (bottom right), in the colours C0, C1, C3.
     """
     Ts = np.asarray(Ts)
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7.5))
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7.5), layout="tight")
     ax = ax.ravel()
     x = Ts * 1e6
     ax[0].loglog(x, rate, "o-"); ax[0].loglog(x, 1 / Ts, "k--", lw=0.8, label="$1/T_s$ (one per sample)")
@@ -167,7 +164,6 @@ def sampled_relay(Ts, rate, tv, amp, cont, Tc, traces):
     ax[3].set_xlabel("time after $t$ = 1.2 s [ms]"); ax[3].set_ylabel("$v$ [V]"); ax[3].grid(alpha=0.3)
     ax[3].legend(fontsize="small", ncol=3, loc="lower center", bbox_to_anchor=(0.5, 1.0))   # above the panel
     fig.suptitle("DOB+GSMC with a sampled relay; dashed vertical line: $T_c$")
-    fig.tight_layout()
     return fig
 
 
@@ -186,7 +182,7 @@ def sigma_discretisation(Ts, dy, tv_ratio):
     """
     Ts = np.asarray(Ts)
     dy = np.asarray(dy)
-    fig, ax = plt.subplots(1, 2, figsize=(10, 3.4))
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.4), layout="tight")
     ax[0].loglog(Ts * 1e6, dy, "o-", label="simulated")
     ax[0].loglog(Ts * 1e6, dy[0] * Ts / Ts[0], "k--", lw=0.8, label="slope 1")
     ax[0].set_ylabel(r"max $|y_\mathrm{Euler} - y_\mathrm{trap}|$ [deg]"); ax[0].legend(fontsize="small")
@@ -195,5 +191,4 @@ def sigma_discretisation(Ts, dy, tv_ratio):
     for a in ax:
         a.set_xlabel("$T_s$ [µs]"); a.grid(alpha=0.3, which="both")
     fig.suptitle("Discretising σ in DOB+GSMC (rest of the controller: ZOH)")
-    fig.tight_layout()
     return fig

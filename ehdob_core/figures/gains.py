@@ -28,7 +28,7 @@ def errors_with_k_star(runs_paper: Mapping[str, SimResult], runs_star: Mapping[s
     """
     if set(runs_paper) != set(runs_star) or not runs_paper:
         raise ValueError("runs_paper and runs_star must hold runs of the same schemes")
-    fig = plt.figure(figsize=(10, 7))
+    fig = plt.figure(figsize=(10, 7), layout="tight")
     gs = fig.add_gridspec(2, 2)
     ax = [fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1]), fig.add_subplot(gs[1, :])]
     for s in runs_paper:
@@ -52,7 +52,6 @@ def errors_with_k_star(runs_paper: Mapping[str, SimResult], runs_star: Mapping[s
         a.grid(alpha=0.3)
     fig.legend(*ax[0].get_legend_handles_labels(), loc="lower center", ncol=4, bbox_to_anchor=(0.5, 1.0))
     ax[2].legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=4)
-    fig.tight_layout()
     return fig
 
 
@@ -74,7 +73,7 @@ def gain_tradeoff(families: Mapping[str, list], paper_point: dict, star_point: d
     """
     if not 1 <= len(families) <= 3:
         raise ValueError(f"families must hold one to three families of design points, got {len(families)}")
-    fig, ax = plt.subplots(3, 1, figsize=(8, 9.5), sharex=True)
+    fig, ax = plt.subplots(3, 1, figsize=(8, 9.5), sharex=True, layout="tight")
     for (lab, pts), mk in zip(families.items(), ("o-", "s--", "^:")):
         sl = [d["slowest"] for d in pts]
         ax[0].loglog(sl, [d["peak_v"] for d in pts], mk, ms=4, label=lab)
@@ -92,5 +91,4 @@ def gain_tradeoff(families: Mapping[str, list], paper_point: dict, star_point: d
     ax[2].set_xlabel("slowest sliding pole |Re λ| [rad/s]")
     ax[0].legend(fontsize=7)
     ax[2].legend(fontsize=7)
-    fig.tight_layout()
     return fig

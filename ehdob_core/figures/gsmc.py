@@ -39,7 +39,7 @@ def sliding_error(r_paper, r_ideal, t_pred, e_pred, r_pid):
     -------
     matplotlib.figure.Figure
     """
-    fig, ax = plt.subplots(figsize=(8, 3.8))
+    fig, ax = plt.subplots(figsize=(8, 3.8), layout="tight")
     ax.plot(r_paper.t, r_paper.e, color="0.6", lw=0.9, label="DOB+GSMC, paper scenario (loads, $G_p \\neq G_n$, sgn)")
     ax.plot(r_ideal.t, r_ideal.e, color=plotting.color("dob+gsmc"), lw=2.5, alpha=0.6,
             label="DOB+GSMC, $G_p = G_n$, no loads, ideal sliding")
@@ -51,7 +51,6 @@ def sliding_error(r_paper, r_ideal, t_pred, e_pred, r_pid):
     ax.set_title("Sliding dynamics at the paper's k, from the paper's initial state")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
-    plt.tight_layout()
     return fig
 
 

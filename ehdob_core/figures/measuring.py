@@ -48,7 +48,7 @@ def svf_response(w, H, wc_pid, wc_gsmc, omega_f):
         The filter's bandwidth, rad/s (title).
     """
     w = np.asarray(w)
-    fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.6), layout="tight")
     for i, (lbl, col) in enumerate([("$\\hat y/y$", "C0"), ("$\\hat y'/\\dot y$", "C1"), ("$\\hat y''/\\ddot y$", "C2")]):
         ratio = H[i, 0] / (1j * w) ** i                     # estimate over the exact derivative = F(jw)
         ax[0].semilogx(w, 20 * np.log10(np.abs(ratio)), color=col, lw=3 - i, label=lbl)
@@ -62,7 +62,6 @@ def svf_response(w, H, wc_pid, wc_gsmc, omega_f):
     ax[0].legend(fontsize=8)
     fig.suptitle(f"State-variable filter, $\\omega_f$ = {omega_f:g} rad/s: every channel is $F(j\\omega)$ times "
                  "the exact derivative")
-    fig.tight_layout()
     return fig
 
 
@@ -77,7 +76,7 @@ def estimator_errors(runs, names):
         Scheme -> the estimator names drawn in its panel (in the styles of
         :func:`line_style`); the panels are titled with the schemes' labels.
     """
-    fig, ax = plt.subplots(1, len(names), figsize=(11, 3.8))
+    fig, ax = plt.subplots(1, len(names), figsize=(11, 3.8), layout="tight")
     for a, (s, ests) in zip(np.atleast_1d(ax), names.items()):
         for name in ests:
             r = runs[s, name]
@@ -85,7 +84,6 @@ def estimator_errors(runs, names):
         a.set_title(plotting.label(s))
         a.set_xlabel("t [s]"); a.set_ylabel("tracking error $e = y_d - y$ [deg]"); a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    fig.tight_layout()
     return fig
 
 
@@ -102,7 +100,7 @@ def stability_scan(wf_grid, max_re):
         PID+DOB and DOB+GSMC show over PID and GSMC) on a symmetric
         logarithmic axis, linear between ±10⁻³ 1/s.
     """
-    fig, ax = plt.subplots(figsize=(8, 4.2))
+    fig, ax = plt.subplots(figsize=(8, 4.2), layout="tight")
     for s, ls_, lw_ in zip(max_re, ("-", "--", "-", ":"), (3.0, 1.5, 3.0, 1.8)):
         ax.semilogx(wf_grid, max_re[s], ls=ls_, lw=lw_, color=plotting.color(s), label=plotting.label(s))
     ax.axhline(0, color="k", lw=0.8)
@@ -111,7 +109,6 @@ def stability_scan(wf_grid, max_re):
     ax.set_ylabel("max Re $\\lambda$ of the closed loop [1/s]")
     ax.set_title("Stability of each loop with a state-variable filter (switching frozen)")
     ax.grid(alpha=0.3, which="both"); ax.legend(fontsize=8)
-    fig.tight_layout()
     return fig
 
 
@@ -126,7 +123,7 @@ def ringing(ring, exact, spans=(("pid+dob", (1.00, 1.25)), ("dob+gsmc", (1.000, 
     spans : sequence of (scheme, (t0, t1))
         The panels, left to right, and their time windows, s.
     """
-    fig, ax = plt.subplots(1, len(spans), figsize=(11, 3.6))
+    fig, ax = plt.subplots(1, len(spans), figsize=(11, 3.6), layout="tight")
     for a, (s, span) in zip(np.atleast_1d(ax), spans):
         r, m = ring[s], (ring[s].t >= span[0]) & (ring[s].t <= span[1])
         a.plot(r.t[m], r.v[m], color="C3", lw=0.8, label="$\\omega_f$ = 1.02 $\\omega_f^*$")
@@ -135,7 +132,6 @@ def ringing(ring, exact, spans=(("pid+dob", (1.00, 1.25)), ("dob+gsmc", (1.000, 
         a.grid(alpha=0.3)
     fig.legend(*np.atleast_1d(ax)[0].get_legend_handles_labels(), loc="upper center", ncol=2,
                bbox_to_anchor=(0.5, 0.0))
-    fig.tight_layout()
     return fig
 
 
@@ -154,7 +150,7 @@ def noise_sweep(sigmas, res, window=(1.0, 2.0)):
     window : (float, float)
         The window of the clean total variation, s.
     """
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4), layout="tight")
     for (s, name), d in res.items():
         a = ax[0] if s == "pid+dob" else ax[1]
         a.loglog(sigmas, d["tv"] if s == "pid+dob" else d["vn"], ms=4, label=name, **ESTIMATOR_STYLE[name])
@@ -164,7 +160,6 @@ def noise_sweep(sigmas, res, window=(1.0, 2.0)):
     ax[1].set_ylabel("std of the noise part of $v$ [V]"); ax[1].set_title("DOB+GSMC: noise carried into $v$")
     for a in ax:
         a.set_xlabel("position noise std $\\sigma_n$ [deg]"); a.grid(alpha=0.3, which="both"); a.legend(fontsize=7)
-    fig.tight_layout()
     return fig
 
 
@@ -190,7 +185,7 @@ def bandwidth(facs, bw, alphas, ob, sigma, wf_star, tv_exact, rms_exact):
     tv_exact, rms_exact : float
         PID+DOB's TV of v and DOB+GSMC's RMS error with exact states, no noise (dotted).
     """
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4), layout="tight")
     ax[0].loglog(facs, bw["tv_clean"], "o-", color="C0", label="TV($v$), no noise")
     ax[0].loglog(facs, bw["tv_noisy"], "s-", color="C3", label=f"TV($v$), $\\sigma_n$ = {sigma:g} deg")
     ax[0].axhline(tv_exact, color="k", ls=":", lw=1, label="exact states, no noise")
@@ -211,7 +206,6 @@ def bandwidth(facs, bw, alphas, ob, sigma, wf_star, tv_exact, rms_exact):
         a.grid(alpha=0.3, which="both")
         a.legend(*(sum(z, []) for z in zip(a.get_legend_handles_labels(), t.get_legend_handles_labels())),
                  loc="upper center", bbox_to_anchor=(0.5, -0.26), ncol=2, fontsize=9.5)
-    fig.tight_layout()
     return fig
 
 
@@ -228,7 +222,7 @@ def dhat_noise(r_c, r_n, pred_std):
     Left: d (the loads of Eq. (2), dashed) and d̂ over 1.2-1.35 s without
     noise; right: d̂(noisy) − d̂(clean) over the 20 ms after 1 s.
     """
-    fig, ax = plt.subplots(1, 2, figsize=(11, 3.6))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.6), layout="tight")
     m = (r_c.t >= 1.2) & (r_c.t <= 1.35)
     ax[0].plot(r_c.t[m], r_c.d[m], color="k", lw=0.8, ls="--", label="$d$ (loads: friction and linear terms)")
     ax[0].plot(r_c.t[m], r_c.d_hat[m], color="C0", lw=1.2, label="$\\hat d$, no noise")
@@ -243,5 +237,4 @@ def dhat_noise(r_c, r_n, pred_std):
     ax[0].set_xlabel("t [s]"); ax[1].set_xlabel("t − 1 s [ms]"); ax[1].xaxis.set_major_locator(plt.MaxNLocator(5))
     for a in ax:
         a.grid(alpha=0.3); a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
-    fig.tight_layout()
     return fig

@@ -148,7 +148,7 @@ def small_gain_over_tau(taus, sg, bound: float, slowest, tau_paper: float = PAPE
     matplotlib.figure.Figure
         Two log-x panels.
     """
-    fig, ax = plt.subplots(1, 2, figsize=(10, 3.5))
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.5), layout="tight")
     ax[0].semilogx(taus, sg, "o-", ms=3, label=r"$\|Q\Delta\|_\infty$")
     ax[0].axhline(1, color="C3", lw=1, label="small-gain limit")
     ax[0].axhline(bound, color="0.4", lw=1, ls="--", label=r"$\|Q\|_\infty\|\Delta\|_\infty$")
@@ -165,5 +165,4 @@ def small_gain_over_tau(taus, sg, bound: float, slowest, tau_paper: float = PAPE
     ax[1].set_title("slowest inner-loop pole (integrator excluded)")
     for a in ax:
         a.grid(True, which="both", alpha=0.3)
-    plt.tight_layout()
     return fig

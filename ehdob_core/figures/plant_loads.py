@@ -33,7 +33,7 @@ def bode_actual_nominal(omega, fr_p, fr_n, params: PaperParams = PAPER):
     matplotlib.figure.Figure
         Two panels sharing ω: magnitude (dB) and unwrapped phase (deg).
     """
-    fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True, layout="tight")
     for fr, lab, ls in ((fr_p, r"$G_p$ (actual)", "-"), (fr_n, r"$G_n$ (nominal)", "--")):
         ax[0].semilogx(omega, 20 * np.log10(fr.magnitude), ls, label=lab)
         ax[1].semilogx(omega, np.degrees(np.unwrap(fr.phase)), ls, label=lab)
@@ -45,7 +45,6 @@ def bode_actual_nominal(omega, fr_p, fr_n, params: PaperParams = PAPER):
     ax[1].set_ylabel("phase [deg]")
     ax[1].set_xlabel(r"$\omega$ [rad/s]")
     ax[0].legend()
-    plt.tight_layout()
     return fig
 
 
@@ -66,7 +65,7 @@ def step_responses(t, y_p, y_n, ydot_p, ydot_n):
     matplotlib.figure.Figure
         Two panels: angle (left) and speed (right).
     """
-    fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.5), layout="tight")
     ax[0].plot(t, y_p, label=r"$G_p$")
     ax[0].plot(t, y_n, "--", label=r"$G_n$")
     ax[0].set_ylabel("angle $y$ [deg] for $u$ = 1 V")
@@ -77,7 +76,6 @@ def step_responses(t, y_p, y_n, ydot_p, ydot_n):
         a.set_xlabel("t [s]")
         a.grid(alpha=0.3)
         a.legend()
-    plt.tight_layout()
     return fig
 
 
@@ -101,7 +99,7 @@ def model_error(omega, delta, w_peak: float, delta_peak: float, params: PaperPar
     matplotlib.figure.Figure
         One log-x panel of |Δ(jω)|.
     """
-    fig, ax = plt.subplots(figsize=(7, 3.2))
+    fig, ax = plt.subplots(figsize=(7, 3.2), layout="tight")
     ax.semilogx(omega, np.abs(delta))
     ax.axvline(params.omega_h, color="C0", lw=0.7, ls=":", label=r"$\omega_h$")
     ax.axvline(params.omega_hn, color="C1", lw=0.7, ls=":", label=r"$\omega_{hn}$")
@@ -111,7 +109,6 @@ def model_error(omega, delta, w_peak: float, delta_peak: float, params: PaperPar
     ax.set_title(r"Multiplicative model error $\Delta = G_p/G_n - 1$")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
-    plt.tight_layout()
     return fig
 
 
@@ -138,7 +135,7 @@ def load_torques(t, yd, yd1, torques: dict, u_ff, params: PaperParams = PAPER):
         Three panels: the reference; T_f and K_t u_ff (N·m); T_J, T_d, T_p (mN·m).
     """
     Wr = 2 * np.pi * params.frequency
-    fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True, layout="tight")
     ax[0].plot(t, yd, label=r"$y_d$ [deg]")
     ax[0].plot(t, yd1 / Wr, "--", label=r"$\dot y_d/(2\pi f)$ [deg]")
     ax[0].set_ylabel("reference")
@@ -152,5 +149,4 @@ def load_torques(t, yd, yd1, torques: dict, u_ff, params: PaperParams = PAPER):
     for a in ax:
         a.legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
         a.grid(alpha=0.3)
-    plt.tight_layout()
     return fig

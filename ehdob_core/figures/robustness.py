@@ -39,7 +39,7 @@ def rms_distribution(rms: Mapping[str, np.ndarray], friction) -> Figure:
     if not rms or any(np.shape(r) != friction.shape for r in rms.values()):
         raise ValueError("rms must map schemes to arrays of one value per plant, as long as friction")
     names = list(rms)
-    fig = plt.figure(figsize=(11, 8))
+    fig = plt.figure(figsize=(11, 8), layout="tight")
     gs = fig.add_gridspec(2, 2)
     ax = [fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1]), fig.add_subplot(gs[1, :])]
     ax[0].boxplot([rms[s] for s in names], whis=(0, 100))
@@ -63,7 +63,6 @@ def rms_distribution(rms: Mapping[str, np.ndarray], friction) -> Figure:
     ax[2].legend(fontsize="small")
     for a in ax:
         a.grid(alpha=0.3)
-    fig.tight_layout()
     return fig
 
 
@@ -75,7 +74,7 @@ def no_friction_ratio(K_a, ratio, K_an: float) -> Figure:
     K_a, ratio = np.asarray(K_a, float), np.asarray(ratio, float)
     if K_a.shape != ratio.shape:
         raise ValueError("K_a and ratio must have one value per plant")
-    fig, ax = plt.subplots(figsize=(6.5, 3.4))
+    fig, ax = plt.subplots(figsize=(6.5, 3.4), layout="tight")
     ax.plot(K_a, ratio, "o", ms=3, color=color("pid+dob"))
     ax.axhline(1, color="0.3", ls="--", lw=0.8)
     ax.axvline(K_an, color="0.3", ls="--", lw=0.8)
@@ -83,7 +82,6 @@ def no_friction_ratio(K_a, ratio, K_an: float) -> Figure:
     ax.set_ylabel("RMS(PID+DOB) / RMS(PID), 0-2 s")
     ax.set_title("No friction: the DOB helps the PID only where $K_a < K_{an}$")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
     return fig
 
 
@@ -110,7 +108,7 @@ def small_gain_sweeps(factors, sweep: Mapping) -> Figure:
     factors = np.asarray(factors, float)
     if not 1 <= len(sweep) <= 3 or set(sweep) - set(_SYM):
         raise ValueError(f"sweep must map one to three of {', '.join(_SYM)} to results")
-    fig, axs = plt.subplots(2, 2, figsize=(8.5, 6.4), sharey=True)
+    fig, axs = plt.subplots(2, 2, figsize=(8.5, 6.4), sharey=True, layout="tight")
     ax, lax = axs.ravel()[:3], axs[1, 1]          # three sweeps; the legend gets the 4th place
     for a, (name, r) in zip(ax, sweep.items()):
         a.loglog(factors, r.small_gain, "k-", lw=1, label=r"$\|Q\Delta\|_\infty$ (inner loop)")
@@ -133,7 +131,6 @@ def small_gain_sweeps(factors, sweep: Mapping) -> Figure:
     lax.axis("off")
     lax.legend(*ax[min(1, len(sweep) - 1)].get_legend_handles_labels(), loc="center")
     fig.suptitle("Small-gain numbers (curves) and simulated outcomes\n(markers; red = the loop is unstable)")
-    fig.tight_layout()
     return fig
 
 
@@ -148,7 +145,7 @@ def wide_small_gain(omega_factor, small_gain, small_gain_outer, failed) -> Figur
     failed = np.asarray(failed, bool)
     if not x.shape == sg.shape == sgo.shape == failed.shape:
         raise ValueError("omega_factor, small_gain, small_gain_outer and failed must have one value per plant")
-    fig, ax = plt.subplots(2, 1, figsize=(8, 8), sharex=True)
+    fig, ax = plt.subplots(2, 1, figsize=(8, 8), sharex=True, layout="tight")
     for a, y, lab in ((ax[0], sg, r"$\|Q\Delta\|_\infty$"), (ax[1], sgo, r"$\|Q\Delta/(1 + CG_p)\|_\infty$, PID")):
         a.scatter(x[~failed], y[~failed], s=10, c="0.35", label="PID+DOB stable")
         a.scatter(x[failed], y[failed], s=18, c=UNSTABLE_COLOR, marker="x", label="PID+DOB unstable")
@@ -163,5 +160,4 @@ def wide_small_gain(omega_factor, small_gain, small_gain_outer, failed) -> Figur
     ax[0].yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))     # less than two decades: label 1, 2, 5
     ax[0].yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax[1].set_xlabel(r"$\omega_h$ / paper value")
-    fig.tight_layout()
     return fig
