@@ -34,7 +34,7 @@ from .model import SIGMA_STATE, closed_loop_poles, closed_loop_system, controlle
 from .options import DEFAULT_H
 from .params import PAPER, PaperParams
 from .plant import plant_ss
-from .simulate import simulate
+from .simulate import SCHEMES, simulate
 
 __all__ = [
     "observer_options", "differentiator_options", "critical_eigenvalue", "broken_loop", "loop_margins",
@@ -43,6 +43,10 @@ __all__ = [
     "equal_poles_rms_gap", "equal_poles_beating", "TRACKING_MEASURES", "tracking_measures",
     "ranking_by_measure", "gain_comparison_table", "friction_break_even", "lqr_weight_for_peak_v",
     "accuracy_and_chattering", "boundary_layer_sweep", "differentiator_max_real_part", "noise_sweep",
+    "simulate_refusal", "observer_separation", "estimator_comparison", "exact_state_recovery",
+    "differentiator_deviation", "friction_sensitivity", "differentiator_limits", "margins_near_limit",
+    "ringing_near_limit", "noise_part_std", "noise_gain_table", "differentiator_bandwidth_sweep", "encoder_runs",
+    "encoder_vs_white_noise", "noise_seed_check", "q_filter_noise_gains",
 ]
 
 _RTOL = 4 * np.finfo(float).eps
@@ -418,3 +422,448 @@ def noise_sweep(scheme: str, sigmas, window=(1.0, 2.0), t0: float = 0.5, seed: i
     return dict(clean=clean, rms=np.array([r.rms(*window) for r in noisy]),
                 tv=np.array([r.total_variation(*window) for r in noisy]),
                 vn=np.array([noise_std(r, clean, "v", t0) for r in noisy]))
+
+
+# --------------------------------------------------------------------------- the experiments of chapter 10
+def simulate_refusal(scheme: str, t_final: float = 0.05, **kw) -> str:
+    """Why :func:`ehdob_core.simulate` refuses ``scheme`` with the keywords ``kw``; ``""`` if it runs.
+
+    The message of the :class:`~ehdob_core.SimulationRefused` it raises (an
+    unstable loop, a sample time too long, ...); the measuring-the-state
+    chapter asserts what it says.
+    """
+    from .checks import SimulationRefused
+    try:
+        simulate(scheme, t_final, **kw)
+    except SimulationRefused as err:
+        return str(err)
+    return ""
+
+
+def observer_separation(schemes=None, alpha: float = 1.0, params: PaperParams = PAPER) -> dict:
+    """How far the loop with an observer is from the separation principle (chapter 10, the separation table).
+
+    The separation principle puts the closed-loop eigenvalues (switching
+    frozen) at those of the exact-state loop plus the observer's poles
+    α·:data:`~ehdob_core.measurement.DEFAULT_OBSERVER_POLES`.  Per scheme,
+    :func:`eigenvalue_mismatch` of the loop with the observer against that
+    union, once with the plant equal to the nominal model and no load
+    (``nominal``: rounding only) and once with ``params`` and the paper's load
+    (``paper``); ``max_re`` is the largest real part of the latter (1/s).
+
+    Returns
+    -------
+    dict
+        ``nominal``, ``paper``, ``max_re`` (scheme → float) and ``table``
+        (headers, rows) for :func:`ehdob_core.chapter.table`.
+    """
+    from .chapter import fmt_sci
+    from .schemes import label
+    schemes = SCHEMES if schemes is None else tuple(schemes)
+    if not alpha > 0:
+        raise ValueError(f"alpha (the observer's pole scale) must be > 0, got {alpha!r}")
+    opts, poles = observer_options(alpha), alpha * np.asarray(DEFAULT_OBSERVER_POLES)
+    nom = params.nominal_as_actual()
+    out = dict(nominal={}, paper={}, max_re={})
+    for s in schemes:
+        theorem = np.concatenate([closed_loop_poles(s, nom, "none"), poles])
+        out["nominal"][s] = eigenvalue_mismatch(closed_loop_poles(s, nom, "none", **opts), theorem)
+        found = closed_loop_poles(s, params, **opts)
+        out["paper"][s] = eigenvalue_mismatch(found, np.concatenate([closed_loop_poles(s, params), poles]))
+        out["max_re"][s] = float(found.real.max())
+    rows = [[label(s), fmt_sci(out["nominal"][s]), f"{out['paper'][s]:.2f}", f"{out['max_re'][s]:.4f}"]
+            for s in schemes]
+    out["table"] = (["scheme", "plant = nominal model, no load: worst relative mismatch",
+                     "paper's plant: worst relative mismatch", "paper's plant: max Re λ [1/s]"], rows)
+    return out
+
+
+def estimator_comparison(schemes, estimators: dict, window=(1.0, 2.0), t_final: float = 2.0) -> dict:
+    """The paper's scenario with every estimator for every scheme (chapter 10, exact against estimated states).
+
+    ``estimators``: name → keywords of :func:`ehdob_core.simulate` (``{}``:
+    exact states; :func:`observer_options`, :func:`differentiator_options`).
+    A run the simulator refuses (an unstable loop) is kept as its message.
+
+    Returns
+    -------
+    dict
+        ``runs`` ((scheme, name) → SimResult), ``refused`` ((scheme, name) →
+        the refusal's message) and ``table`` (headers, rows, align): RMS and
+        max |e| (deg) and the total variation of v (V) over ``window``.
+    """
+    from .checks import SimulationRefused
+    from .schemes import label
+    if not estimators:
+        raise ValueError("estimators must name at least one estimator (name -> keywords of simulate)")
+    runs, refused, rows = {}, {}, []
+    for s in schemes:
+        for name, opts in estimators.items():
+            try:
+                runs[s, name] = r = simulate(s, t_final, **opts)
+            except SimulationRefused as err:
+                refused[s, name] = str(err)
+                rows.append([label(s), name, "refused: unstable", "", ""])
+                continue
+            rows.append([label(s), name, f"{r.rms(*window):.3f}", f"{r.max_abs(*window):.3f}",
+                         f"{r.total_variation(*window):.1f}"])
+    headers = ["scheme", "state from", "RMS error [deg]", "max abs error [deg]", "TV(v) [V]"]
+    return dict(runs=runs, refused=refused, table=(headers, rows, "llrrr"))
+
+
+def exact_state_recovery(schemes, estimators: dict, exact: dict, window=(1.0, 2.0), t_final: float = 2.0) -> dict:
+    """Fast estimators against exact states (chapter 10, the table of fast estimators).
+
+    Every scheme runs with every estimator of ``estimators`` (name → keywords
+    of :func:`ehdob_core.simulate`); ``exact``: scheme → the exact-state run.
+
+    Returns
+    -------
+    dict
+        ``runs`` and ``deviation`` ((scheme, name) → SimResult, and → RMS
+        error over ``window`` relative to the exact one, minus 1) and
+        ``table`` (headers, rows, align).
+    """
+    from .schemes import label
+    missing = [s for s in schemes if s not in exact]
+    if missing:
+        raise ValueError(f"exact must hold the exact-state run of every scheme, missing {missing}")
+    runs, dev, rows = {}, {}, []
+    for s in schemes:
+        ref = exact[s].rms(*window)
+        for name, opts in estimators.items():
+            runs[s, name] = r = simulate(s, t_final, **opts)
+            dev[s, name] = d = r.rms(*window) / ref - 1
+            rows.append([label(s), name, f"{r.rms(*window):.4f}", f"{ref:.4f}", f"{100 * d:+.3f} %"])
+    headers = ["scheme", "fast estimator", "RMS error [deg]", "exact states [deg]", "difference"]
+    return dict(runs=runs, deviation=dev, table=(headers, rows, "llrrr"))
+
+
+def differentiator_deviation(scheme: str, omega_fs, exact, t_final: float = 2.0) -> np.ndarray:
+    """max |y − y_exact| (deg) of ``scheme`` with a state-variable filter of every bandwidth of ``omega_fs``.
+
+    ``exact``: the exact-state run of ``scheme`` over ``t_final``.  The
+    filter's lag makes the deviation fall like 1/ω_f (chapter 10).
+    """
+    wfs = np.atleast_1d(np.asarray(omega_fs, dtype=float))
+    if wfs.size == 0 or not np.all(wfs > 0):
+        raise ValueError(f"omega_fs must hold bandwidths > 0 (rad/s), got {omega_fs!r}")
+    return np.array([np.max(np.abs(simulate(scheme, t_final, **differentiator_options(wf)).y - exact.y))
+                     for wf in wfs])
+
+
+def friction_sensitivity(scheme: str, estimators: dict, frequency: float | None = None,
+                         params: PaperParams = PAPER) -> dict:
+    """Loop crossover, phase margin and the friction's gain to y with every estimator (chapter 10).
+
+    For every estimator of ``estimators`` (name → keywords of
+    :func:`ehdob_core.simulate`): :func:`loop_margins` of :func:`broken_loop`
+    and |G_fric→y(jω)| of :func:`ehdob_core.closed_loop_system` at
+    ω = 2π·``frequency`` (default: the reference's, ``params.frequency``),
+    deg per unit sgn(ẏ).
+
+    Returns
+    -------
+    dict
+        ``crossover`` (rad/s), ``margin`` (deg), ``friction_gain`` (name →
+        float) and ``table`` (headers, rows).
+    """
+    from .schemes import label
+    f = params.frequency if frequency is None else frequency
+    if not f > 0:
+        raise ValueError(f"frequency must be > 0 (Hz), got {frequency!r}")
+    w = 2 * np.pi * f
+    out, rows = dict(crossover={}, margin={}, friction_gain={}), []
+    for name, opts in estimators.items():
+        _, pm, _, wc = loop_margins(broken_loop(scheme, params, **opts))
+        sys = closed_loop_system(scheme, params, **opts)
+        g = sys[sys.output_labels.index("y"), sys.input_labels.index("fric")]
+        out["crossover"][name], out["margin"][name] = wc, pm
+        out["friction_gain"][name] = float(np.abs(np.squeeze(g(1j * w))))
+        rows.append([name, f"{wc:.0f}", f"{pm:.0f}", f"{out['friction_gain'][name]:.3f}"])
+    out["table"] = ([f"{label(scheme)}, state from", "loop crossover [rad/s]", "phase margin [deg]",
+                     f"|sgn(ẏ) → y| at {f:g} Hz [deg]"], rows)
+    return out
+
+
+def differentiator_limits(schemes=None, lo: float = 100.0, hi: float = 1e5, step: float = 1e-4,
+                          params: PaperParams = PAPER) -> dict:
+    """The slowest state-variable filter of every scheme and the eigenvalue that crosses there (chapter 10).
+
+    ω_f* = :func:`differentiator_limit` in [lo, hi]; the crossing eigenvalue
+    is :func:`critical_eigenvalue` just below the limit, at (1 − ``step``)·ω_f*
+    (``below``), and its successor just above, at (1 + ``step``)·ω_f*
+    (``above``).
+
+    Returns
+    -------
+    dict
+        ``omega_f`` (scheme → ω_f*, rad/s), ``below``, ``above`` (scheme →
+        complex, 1/s) and ``table`` (headers, rows): ω_f* and the crossing
+        frequency |Im λ| in rad/s and Hz.
+    """
+    from .schemes import label
+    if not 0 < step < 1:
+        raise ValueError(f"step must lie in (0, 1) (a relative offset from the limit), got {step!r}")
+    schemes = SCHEMES if schemes is None else tuple(schemes)
+    out, rows = dict(omega_f={}, below={}, above={}), []
+    for s in schemes:
+        out["omega_f"][s] = wf = differentiator_limit(s, lo, hi, params=params)
+        out["below"][s] = critical_eigenvalue(s, params, **differentiator_options(wf * (1 - step)))
+        out["above"][s] = critical_eigenvalue(s, params, **differentiator_options(wf * (1 + step)))
+        f_c = abs(out["below"][s].imag)
+        rows.append([label(s), f"{wf:.1f}", f"{f_c:.1f}", f"{f_c / (2 * np.pi):.1f}"])
+    out["table"] = (["scheme", "limit ωf* [rad/s]", "crossing frequency [rad/s]", "crossing frequency [Hz]"], rows)
+    return out
+
+
+def margins_near_limit(omega_f_star: dict, factors=(0.99, 1.01), params: PaperParams = PAPER) -> dict:
+    """Gain and phase margins of every scheme just below and just above its differentiator limit (chapter 10).
+
+    ``omega_f_star``: scheme → ω_f* (:func:`differentiator_limits`); the
+    loop :func:`broken_loop` with a filter at ``factors`` [0]·ω_f* and [1]·ω_f*.
+
+    Returns
+    -------
+    dict
+        ``phase`` and ``gain`` (scheme → (below, above); deg and absolute),
+        ``crossover`` (scheme → the gain crossover above the limit, rad/s) and
+        ``table`` (headers, rows).
+    """
+    from .schemes import label
+    lo, hi = (float(f) for f in factors)
+    if not 0 < lo < 1 < hi:
+        raise ValueError(f"factors must be (below, above) with 0 < below < 1 < above, got {factors!r}")
+    out, rows = dict(phase={}, gain={}, crossover={}), []
+    for s, wf in omega_f_star.items():
+        (gm_lo, pm_lo, _, _), (gm_hi, pm_hi, _, wc_hi) = (
+            loop_margins(broken_loop(s, params, **differentiator_options(f * wf))) for f in (lo, hi))
+        out["phase"][s], out["gain"][s], out["crossover"][s] = (pm_lo, pm_hi), (gm_lo, gm_hi), wc_hi
+        rows.append([label(s), f"{pm_lo:+.2f}", f"{pm_hi:+.2f}", f"{gm_lo:.3f}", f"{gm_hi:.3f}"])
+    out["table"] = (["scheme", f"PM at {lo:g} ωf* [deg]", f"PM at {hi:g} ωf* [deg]", f"GM at {lo:g} ωf*",
+                     f"GM at {hi:g} ωf*"], rows)
+    return out
+
+
+def ringing_near_limit(exact: dict, omega_f_star: dict, crossing: dict, factor: float = 1.02,
+                       window=(1.0, 2.0), t0: float = 0.5, f_min: float = 10.0, t_final: float = 2.0) -> dict:
+    """The ring of the controller output just above the differentiator limit (chapter 10, the ringing table).
+
+    Every scheme of ``omega_f_star`` (scheme → ω_f*) runs with a filter at
+    ``factor``·ω_f*; the ring is what the filter adds to v (the run minus
+    ``exact``, the exact-state run, from ``t0`` on).  Its spectral peak
+    (Hann window, above ``f_min`` Hz) is compared with the eigenvalue of the
+    loop there nearest to ``crossing`` (scheme → the crossing eigenvalue).
+
+    Returns
+    -------
+    dict
+        ``runs`` (scheme → SimResult), ``peak_hz``, ``eigen_hz`` (Im λ/2π),
+        ``damping`` (ζ = −Re λ/|λ|), ``tv`` (scheme → (TV(v), TV(v) with exact
+        states) over ``window``) and ``table`` (headers, rows).
+    """
+    from .schemes import label
+    if not factor > 1:
+        raise ValueError(f"factor must be > 1 (a stable filter above the limit), got {factor!r}")
+    out, rows = dict(runs={}, peak_hz={}, eigen_hz={}, damping={}, tv={}), []
+    for s, wf in omega_f_star.items():
+        opts = differentiator_options(factor * wf)
+        out["runs"][s] = r = simulate(s, t_final, **opts)
+        v = (r.v - exact[s].v)[r.t >= t0]
+        spec, freq = np.abs(np.fft.rfft(v * np.hanning(v.size))), np.fft.rfftfreq(v.size, r.h)
+        lam = closed_loop_poles(s, **opts)
+        crit = lam[np.argmin(np.abs(lam - crossing[s]))]
+        out["peak_hz"][s] = float(freq[np.argmax(spec * (freq > f_min))])
+        out["eigen_hz"][s], out["damping"][s] = abs(crit.imag) / (2 * np.pi), -crit.real / abs(crit)
+        out["tv"][s] = (r.total_variation(*window), exact[s].total_variation(*window))
+        rows.append([label(s), f"{out['peak_hz'][s]:.1f}", f"{out['eigen_hz'][s]:.1f}", f"{out['damping'][s]:.3f}",
+                     *(f"{x:.1f}" for x in out["tv"][s])])
+    out["table"] = (["scheme", "peak of v's spectrum [Hz]", "Im λ/2π [Hz]", "damping ratio ζ", "TV(v) [V]",
+                     "TV(v), exact states [V]"], rows)
+    return out
+
+
+def noise_part_std(scheme: str, sigma: float, signal: str = "v", seed: int = 1, t0: float = 0.5,
+                   t_final: float = 2.0, **kw) -> float:
+    """:func:`noise_std` of ``signal`` between a run with position noise of std ``sigma`` (deg) and the same without.
+
+    Both runs are :func:`ehdob_core.simulate` of ``scheme`` with ``**kw``; the
+    noisy one with ``noise_std=sigma`` and ``seed``.  Divided by ``sigma`` it
+    is the simulated counterpart of :func:`noise_gain` (chapter 10).
+    """
+    if not sigma > 0:
+        raise ValueError(f"sigma must be > 0 (a noise std, deg), got {sigma!r}")
+    noisy = simulate(scheme, t_final, noise_std=sigma, seed=seed, **kw)
+    return noise_std(noisy, simulate(scheme, t_final, **kw), signal, t0)
+
+
+def noise_gain_table(cases, sigma: float, seed: int = 2, t0: float = 0.5, t_final: float = 2.0) -> dict:
+    """Predicted against simulated noise in v, per unit noise std (chapter 10, the noise-gain table).
+
+    ``cases``: (scheme, estimator name, keywords of :func:`ehdob_core.simulate`)
+    triples.  The prediction is :func:`noise_gain` of v with the linear load
+    (the Lyapunov equation of the frozen loop); the simulation is
+    :func:`noise_part_std` / σ with the linear load and with the paper's.
+
+    Returns
+    -------
+    dict
+        ``predicted`` ((scheme, name) → V/deg), ``simulated`` ((scheme, name)
+        → (linear load, paper's load), V/deg) and ``table`` (headers, rows, align).
+    """
+    from .schemes import label
+    out, rows = dict(predicted={}, simulated={}), []
+    for s, name, opts in cases:
+        pred = noise_gain(s, "v", load="linear", **opts)
+        sim = tuple(noise_part_std(s, sigma, "v", seed, t0, t_final, load=ld, **opts) / sigma
+                    for ld in ("linear", "paper"))
+        out["predicted"][s, name], out["simulated"][s, name] = pred, sim
+        rows.append([label(s), name, f"{pred:.2f}", f"{sim[0]:.2f}", f"{sim[1]:.2f}"])
+    out["table"] = (["scheme", "state from", "predicted std(v)/σn [V/deg]", "simulated, linear load",
+                     "simulated, paper's load"], rows, "llrrr")
+    return out
+
+
+def differentiator_bandwidth_sweep(scheme: str, omega_fs, sigma: float, window=(1.0, 2.0), seed: int = 1,
+                                   t_final: float = 2.0) -> dict:
+    """Bandwidth against smoothness: ``scheme`` with a state-variable filter of every ω_f of ``omega_fs`` (chapter 10).
+
+    Per ω_f a run without noise and one with position noise of std ``sigma``
+    (deg, ``seed``), and the linear prediction :func:`noise_gain` of v.
+
+    Returns
+    -------
+    dict of arrays over ``omega_fs``
+        ``rms`` (RMS error of the clean run over ``window``, deg),
+        ``tv_clean``, ``tv_noisy`` (total variation of v over ``window``, V)
+        and ``gain`` (std(v)/σ_n predicted, V/deg).
+    """
+    wfs = np.atleast_1d(np.asarray(omega_fs, dtype=float))
+    if wfs.size == 0 or not np.all(wfs > 0):
+        raise ValueError(f"omega_fs must hold bandwidths > 0 (rad/s), got {omega_fs!r}")
+    out = {k: [] for k in ("rms", "tv_clean", "tv_noisy", "gain")}
+    for wf in wfs:
+        clean, noisy = (simulate(scheme, t_final, noise_std=sg, seed=seed, **differentiator_options(wf))
+                        for sg in (0.0, sigma))
+        for k, x in zip(out, (clean.rms(*window), clean.total_variation(*window), noisy.total_variation(*window),
+                              noise_gain(scheme, "v", **differentiator_options(wf)))):
+            out[k].append(x)
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def encoder_runs(cases: dict, Ts: float, steps, window=(1.0, 2.0), t_final: float = 2.0,
+                 params: PaperParams = PAPER) -> dict:
+    """Digital runs at the sample time ``Ts`` with an encoder of every step of ``steps`` (chapter 10, the encoder tables).
+
+    ``cases``: (scheme, estimator name) → keywords of :func:`ehdob_core.simulate`;
+    a step δy of 0 is no encoder (``quantization=0``).
+
+    Returns
+    -------
+    dict
+        ``Ts``, ``steps``; ``runs`` (key → list of SimResult over ``steps``),
+        ``rho`` (key → :func:`ehdob_core.sampled_spectral_radius` at ``Ts``),
+        ``rms`` and ``tv`` (key → arrays over ``steps``: RMS error, deg, and
+        total variation of v, V, over ``window``), ``rms_table`` and
+        ``tv_table`` (headers, rows, align).
+    """
+    from .sampled import sampled_spectral_radius
+    from .schemes import label
+    steps = [float(dy) for dy in steps]
+    if not steps or min(steps) < 0:
+        raise ValueError(f"steps must hold encoder steps >= 0 (deg; 0: no encoder), got {steps!r}")
+    out = dict(Ts=Ts, steps=steps, runs={}, rho={}, rms={}, tv={})
+    for (s, name), opts in cases.items():
+        out["rho"][s, name] = sampled_spectral_radius(s, Ts, params, **opts)
+        out["runs"][s, name] = rr = [simulate(s, t_final, Ts=Ts, quantization=dy, **opts) for dy in steps]
+        out["rms"][s, name] = np.array([r.rms(*window) for r in rr])
+        out["tv"][s, name] = np.array([r.total_variation(*window) for r in rr])
+    cols = ["scheme", "state from"] + [("no encoder" if dy == 0 else f"δy = {dy:g} deg") for dy in steps]
+    align = "ll" + "r" * len(steps)
+    for what, fmt in (("rms", ".3f"), ("tv", ".1f")):
+        rows = [[label(s), name, *(f"{x:{fmt}}" for x in out[what][s, name])] for s, name in cases]
+        out[f"{what}_table"] = (cols, rows, align)
+    return out
+
+
+def encoder_vs_white_noise(encoder: dict, cases: dict, window=(1.0, 2.0), seed: int = 1,
+                           t_final: float = 2.0) -> dict:
+    """The encoder of :func:`encoder_runs` against white noise of the same variance δy²/12 (chapter 10).
+
+    For every case of ``cases`` (a part of the encoder's, key → keywords of
+    :func:`ehdob_core.simulate`) and every step δy > 0 of the encoder, the
+    total variation of v over ``window`` with the encoder and with white
+    position noise of std δy/√12 (``seed``), at the encoder's sample time.
+
+    Returns
+    -------
+    dict
+        ``steps`` (the δy > 0), ``encoder`` and ``white`` (key → arrays over
+        them, V) and ``table`` (headers, rows, align): one row each.
+    """
+    from .schemes import label
+    idx = [i for i, dy in enumerate(encoder["steps"]) if dy > 0]
+    steps = [encoder["steps"][i] for i in idx]
+    if not steps:
+        raise ValueError("the encoder runs must include a step δy > 0")
+    out, rows = dict(steps=steps, encoder={}, white={}), []
+    for (s, name), opts in cases.items():
+        out["encoder"][s, name] = tv_q = np.array([encoder["runs"][s, name][i].total_variation(*window) for i in idx])
+        out["white"][s, name] = tv_n = np.array([
+            simulate(s, t_final, Ts=encoder["Ts"], noise_std=dy / np.sqrt(12), seed=seed, **opts).total_variation(
+                *window) for dy in steps])
+        rows += [[label(s), name, kind, *(f"{x:.1f}" for x in tv)] for kind, tv in (("encoder", tv_q),
+                                                                                   ("white noise", tv_n))]
+    headers = ["scheme", "state from", "measurement error"] + [f"δy = {dy:g} deg" for dy in steps]
+    out["table"] = (headers, rows, "lll" + "r" * len(steps))
+    return out
+
+
+def noise_seed_check(scheme: str, sigma: float, seeds=(11, 12), signal: str = "d_hat", t0: float = 0.5,
+                     t_final: float = 1.0, **kw) -> dict:
+    """Is the simulator's noise reproducible from its seed, and of the same size for another seed? (chapter 10)
+
+    Runs ``scheme`` (``**kw``: keywords of :func:`ehdob_core.simulate`) twice with
+    noise of std ``sigma`` and ``seeds[0]``, once with ``seeds[1]`` and once
+    without noise.
+
+    Returns
+    -------
+    dict
+        ``repeatable`` (y, v and d̂ of the two runs with one seed are equal),
+        ``differs`` (v of the other seed is not) and ``ratio`` (the
+        :func:`noise_std` of ``signal`` of the first seed over that of the other).
+    """
+    if len(seeds) != 2 or seeds[0] == seeds[1]:
+        raise ValueError(f"seeds must be two different seeds, got {seeds!r}")
+    a, b, c = (simulate(scheme, t_final, noise_std=sigma, seed=sd, **kw) for sd in (seeds[0], seeds[0], seeds[1]))
+    clean = simulate(scheme, t_final, **kw)
+    return dict(repeatable=all(np.array_equal(getattr(a, n), getattr(b, n)) for n in ("y", "v", "d_hat")),
+                differs=not np.array_equal(a.v, c.v),
+                ratio=noise_std(a, clean, signal, t0) / noise_std(c, clean, signal, t0))
+
+
+def q_filter_noise_gains(taus, params: PaperParams = PAPER) -> dict:
+    """What the Q-filter's time constant τ does to the DOB's noise (chapter 10, exercise on τ).
+
+    Per τ of ``taus``: the high-frequency gain 4/(K_an ω_hn² τ³) of Q·G_n⁻¹
+    (:func:`ehdob_core.dob.high_frequency_gain`), the linear noise gain of d̂
+    of PID+DOB with the linear load (:func:`noise_gain`) and the small-gain
+    margin ‖QΔ‖∞ (:func:`ehdob_core.dob.small_gain_margin`).
+
+    Returns
+    -------
+    dict of arrays over ``taus``
+        ``hf`` and ``noise_gain`` (V/deg) and ``small_gain``.
+    """
+    from .dob import high_frequency_gain, q_filter, q_gn_inverse, small_gain_margin
+    from .plant import nominal_plant_tf
+    taus = np.atleast_1d(np.asarray(taus, dtype=float))
+    if taus.size == 0 or not np.all(taus > 0):
+        raise ValueError(f"taus must hold time constants > 0 (s), got {taus!r}")
+    rows = []
+    for tau in taus:
+        p = params.replace(tau=float(tau))
+        rows.append((high_frequency_gain(q_gn_inverse(q_filter(float(tau)), nominal_plant_tf(p))),
+                     noise_gain("pid+dob", "d_hat", p, load="linear"), small_gain_margin(p)))
+    return dict(zip(("hf", "noise_gain", "small_gain"), (np.array(c) for c in zip(*rows))))
