@@ -46,7 +46,8 @@ __all__ = [
     "simulate_refusal", "observer_separation", "estimator_comparison", "exact_state_recovery",
     "differentiator_deviation", "friction_sensitivity", "differentiator_limits", "margins_near_limit",
     "ringing_near_limit", "noise_part_std", "noise_gain_table", "differentiator_bandwidth_sweep", "encoder_runs",
-    "encoder_vs_white_noise", "noise_seed_check", "q_filter_noise_gains",
+    "encoder_vs_white_noise", "noise_seed_check", "q_filter_noise_gains", "q_filter_overshoot", "friction_reversal",
+    "differentiator_limit_with_fast_pole", "observer_noise_at_rms",
 ]
 
 _RTOL = 4 * np.finfo(float).eps
@@ -867,3 +868,61 @@ def q_filter_noise_gains(taus, params: PaperParams = PAPER) -> dict:
         rows.append((high_frequency_gain(q_gn_inverse(q_filter(float(tau)), nominal_plant_tf(p))),
                      noise_gain("pid+dob", "d_hat", p, load="linear"), small_gain_margin(p)))
     return dict(zip(("hf", "noise_gain", "small_gain"), (np.array(c) for c in zip(*rows))))
+
+
+def q_filter_overshoot(tau: float, n_points: int = 4001) -> float:
+    """Relative overshoot of the step response of the paper's Q-filter, Eq. (7) (chapter 10).
+
+    max of the step response of :func:`ehdob_core.dob.q_filter` (τ) over
+    [0, 20τ] on ``n_points`` points, minus 1: the zero of 4τs + 1 makes it
+    overshoot, so d̂ overshoots a step of d.
+    """
+    from .dob import q_filter
+    if not tau > 0:
+        raise ValueError(f"tau must be > 0 (the Q-filter's time constant, s), got {tau!r}")
+    step = ct.step_response(q_filter(tau), T=np.linspace(0, 20 * tau, n_points))
+    return float(np.max(step.outputs)) - 1
+
+
+def friction_reversal(result, t0: float, t1: float) -> dict:
+    """d and d̂ of a DOB run over [t0, t1], around a friction reversal (chapter 10, the d̂-noise figure).
+
+    Returns a dict: ``d_max`` (max |d|, V), ``dhat_max`` (max d̂, V) and
+    ``n_flip`` (the sign changes of ẏ, i.e. of the Coulomb friction).
+    """
+    if not t0 < t1:
+        raise ValueError(f"the window needs t0 < t1, got t0 = {t0!r}, t1 = {t1!r}")
+    m = (result.t >= t0) & (result.t <= t1)
+    if not m.any():
+        raise ValueError(f"the run has no sample in [{t0:g}, {t1:g}]")
+    return dict(d_max=float(np.max(np.abs(result.d[m]))), dhat_max=float(np.max(result.d_hat[m])),
+                n_flip=int(np.sum(np.diff(np.sign(result.ydot[m])) != 0)))
+
+
+def differentiator_limit_with_fast_pole(fast_pole: float, scheme: str = "gsmc", lo: float = 100.0,
+                                        hi: float = 1e5, params: PaperParams = PAPER) -> tuple[np.ndarray, float]:
+    """(k, ω_f*): the paper's slow sliding pair kept, its fast pole moved to ``fast_pole`` (chapter 10, exercise).
+
+    k = :func:`ehdob_core.gsmc.place_gain` of the slow complex pair of
+    A_n − b_n k (Eq. (18)) and ``fast_pole`` (1/s, < 0); ω_f* =
+    :func:`differentiator_limit` of ``scheme`` with that k, in [lo, hi].
+    """
+    from .gsmc import closed_loop_matrix, place_gain
+    if not fast_pole < 0:
+        raise ValueError(f"fast_pole must be < 0 (a stable real pole, 1/s), got {fast_pole!r}")
+    lam = np.linalg.eigvals(closed_loop_matrix(params))
+    slow = lam[np.argmax(lam.real)]
+    k = place_gain(params, [slow, np.conj(slow), float(fast_pole)])
+    return k, differentiator_limit(scheme, lo, hi, params=params.replace(k=tuple(float(x) for x in k)))
+
+
+def observer_noise_at_rms(scheme: str, target_rms: float, sigma: float, window=(1.0, 2.0), lo: float = 1.0,
+                          hi: float = 10.0, rtol: float = 1e-3, seed: int = 1, t0: float = 0.5,
+                          t_final: float = 2.0) -> tuple[float, float]:
+    """(α, noise in v): the slowest observer that tracks to ``target_rms`` and what it lets through (chapter 10, exercise).
+
+    α = :func:`slowest_observer_scale` in [lo, hi]; the noise is
+    :func:`noise_part_std` of v (V) with position noise of std ``sigma`` (deg).
+    """
+    alpha = slowest_observer_scale(scheme, target_rms, window, lo, hi, rtol=rtol, t_final=t_final)
+    return alpha, noise_part_std(scheme, sigma, "v", seed, t0, t_final, **observer_options(alpha))
