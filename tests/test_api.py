@@ -133,6 +133,12 @@ KEYWORD_CALLS = {
         [1.0], t_final=0.01, window=(0.0, 0.01), **k),
     "analysis.noise_sweep": lambda **k: importlib.import_module("ehdob_core.analysis").noise_sweep(
         "pid", [1e-3], (0.0, 0.01), t0=0.0, t_final=0.01, **k),
+    "analysis.simulate_refusal": lambda **k: importlib.import_module("ehdob_core.analysis").simulate_refusal(
+        "pid", 0.01, **k),
+    "analysis.noise_part_std": lambda **k: importlib.import_module("ehdob_core.analysis").noise_part_std(
+        "pid", 1e-3, t0=0.0, t_final=0.01, **k),
+    "analysis.noise_seed_check": lambda **k: importlib.import_module("ehdob_core.analysis").noise_seed_check(
+        "pid+dob", 1e-3, t0=0.0, t_final=0.01, **k),
     "digital.sampled_loop": lambda **k: importlib.import_module("ehdob_core.digital").sampled_loop("pid", 1e-3, **k),
     "digital.spectral_radius": lambda **k: importlib.import_module("ehdob_core.digital").spectral_radius("pid", 1e-3, **k),
     "digital.critical_sample_time": lambda **k: importlib.import_module("ehdob_core.digital").critical_sample_time("pid", **k),
