@@ -34,7 +34,7 @@ from .model import SIGMA_STATE, closed_loop_poles, closed_loop_system, controlle
 from .options import DEFAULT_H
 from .params import PAPER, PaperParams
 from .plant import plant_ss
-from .simulate import SCHEMES, simulate
+from .simulate import simulate
 
 __all__ = [
     "observer_options", "differentiator_options", "critical_eigenvalue", "broken_loop", "loop_margins",
@@ -431,7 +431,8 @@ def simulate_refusal(scheme: str, t_final: float = 0.05, **kw) -> str:
 
     The message of the :class:`~ehdob_core.SimulationRefused` it raises (an
     unstable loop, a sample time too long, ...); the measuring-the-state
-    chapter asserts what it says.
+    chapter (notebooks/10-measuring-the-state, "Confirmation by simulation"
+    and "A digital controller with an encoder") asserts what it says.
     """
     from .checks import SimulationRefused
     try:
@@ -442,7 +443,7 @@ def simulate_refusal(scheme: str, t_final: float = 0.05, **kw) -> str:
 
 
 def observer_separation(schemes=None, alpha: float = 1.0, params: PaperParams = PAPER) -> dict:
-    """How far the loop with an observer is from the separation principle (chapter 10, the separation table).
+    """How far the loop with an observer is from the separation principle (chapter 10, its first table).
 
     The separation principle puts the closed-loop eigenvalues (switching
     frozen) at those of the exact-state loop plus the observer's poles
@@ -451,6 +452,9 @@ def observer_separation(schemes=None, alpha: float = 1.0, params: PaperParams = 
     union, once with the plant equal to the nominal model and no load
     (``nominal``: rounding only) and once with ``params`` and the paper's load
     (``paper``); ``max_re`` is the largest real part of the latter (1/s).
+    The controller is the GSMC of Eqs. (9)-(10) or the PID, the observer that
+    of the nominal model (A_n, b_n) of Eq. (8) (:func:`ehdob_core.measurement.observer_ss`);
+    the chapter's section "Three ways to get the state".
 
     Returns
     -------
@@ -460,6 +464,7 @@ def observer_separation(schemes=None, alpha: float = 1.0, params: PaperParams = 
     """
     from .chapter import fmt_sci
     from .schemes import label
+    from .simulate import SCHEMES
     schemes = SCHEMES if schemes is None else tuple(schemes)
     if not alpha > 0:
         raise ValueError(f"alpha (the observer's pole scale) must be > 0, got {alpha!r}")
@@ -480,7 +485,7 @@ def observer_separation(schemes=None, alpha: float = 1.0, params: PaperParams = 
 
 
 def estimator_comparison(schemes, estimators: dict, window=(1.0, 2.0), t_final: float = 2.0) -> dict:
-    """The paper's scenario with every estimator for every scheme (chapter 10, exact against estimated states).
+    """The scenario of Sec. 4 with every estimator for every scheme (chapter 10, "Exact states against estimated").
 
     ``estimators``: name → keywords of :func:`ehdob_core.simulate` (``{}``:
     exact states; :func:`observer_options`, :func:`differentiator_options`).
@@ -513,7 +518,7 @@ def estimator_comparison(schemes, estimators: dict, window=(1.0, 2.0), t_final: 
 
 
 def exact_state_recovery(schemes, estimators: dict, exact: dict, window=(1.0, 2.0), t_final: float = 2.0) -> dict:
-    """Fast estimators against exact states (chapter 10, the table of fast estimators).
+    """Fast estimators against exact states (chapter 10, "Exact states against estimated states", second table).
 
     Every scheme runs with every estimator of ``estimators`` (name → keywords
     of :func:`ehdob_core.simulate`); ``exact``: scheme → the exact-state run.
@@ -544,7 +549,8 @@ def differentiator_deviation(scheme: str, omega_fs, exact, t_final: float = 2.0)
     """max |y − y_exact| (deg) of ``scheme`` with a state-variable filter of every bandwidth of ``omega_fs``.
 
     ``exact``: the exact-state run of ``scheme`` over ``t_final``.  The
-    filter's lag makes the deviation fall like 1/ω_f (chapter 10).
+    filter's lag (F(s) = ω_f³/(s + ω_f)³, :mod:`ehdob_core.measurement`) makes
+    the deviation fall like 1/ω_f (chapter 10, "Exact states against estimated states").
     """
     wfs = np.atleast_1d(np.asarray(omega_fs, dtype=float))
     if wfs.size == 0 or not np.all(wfs > 0):
@@ -555,13 +561,13 @@ def differentiator_deviation(scheme: str, omega_fs, exact, t_final: float = 2.0)
 
 def friction_sensitivity(scheme: str, estimators: dict, frequency: float | None = None,
                          params: PaperParams = PAPER) -> dict:
-    """Loop crossover, phase margin and the friction's gain to y with every estimator (chapter 10).
+    """Loop crossover, phase margin and the friction's gain to y with every estimator (chapter 10, third table).
 
     For every estimator of ``estimators`` (name → keywords of
     :func:`ehdob_core.simulate`): :func:`loop_margins` of :func:`broken_loop`
     and |G_fric→y(jω)| of :func:`ehdob_core.closed_loop_system` at
     ω = 2π·``frequency`` (default: the reference's, ``params.frequency``),
-    deg per unit sgn(ẏ).
+    deg per unit sgn(ẏ) (the Coulomb term of the load torque, Eq. (2)).
 
     Returns
     -------
@@ -589,7 +595,7 @@ def friction_sensitivity(scheme: str, estimators: dict, frequency: float | None 
 
 def differentiator_limits(schemes=None, lo: float = 100.0, hi: float = 1e5, step: float = 1e-4,
                           params: PaperParams = PAPER) -> dict:
-    """The slowest state-variable filter of every scheme and the eigenvalue that crosses there (chapter 10).
+    """The slowest state-variable filter of every scheme and its crossing eigenvalue (chapter 10, "The limit on ω_f").
 
     ω_f* = :func:`differentiator_limit` in [lo, hi]; the crossing eigenvalue
     is :func:`critical_eigenvalue` just below the limit, at (1 − ``step``)·ω_f*
@@ -604,6 +610,7 @@ def differentiator_limits(schemes=None, lo: float = 100.0, hi: float = 1e5, step
         frequency |Im λ| in rad/s and Hz.
     """
     from .schemes import label
+    from .simulate import SCHEMES
     if not 0 < step < 1:
         raise ValueError(f"step must lie in (0, 1) (a relative offset from the limit), got {step!r}")
     schemes = SCHEMES if schemes is None else tuple(schemes)
@@ -619,7 +626,7 @@ def differentiator_limits(schemes=None, lo: float = 100.0, hi: float = 1e5, step
 
 
 def margins_near_limit(omega_f_star: dict, factors=(0.99, 1.01), params: PaperParams = PAPER) -> dict:
-    """Gain and phase margins of every scheme just below and just above its differentiator limit (chapter 10).
+    """Gain and phase margins just below and just above each differentiator limit (chapter 10, "Nyquist check").
 
     ``omega_f_star``: scheme → ω_f* (:func:`differentiator_limits`); the
     loop :func:`broken_loop` with a filter at ``factors`` [0]·ω_f* and [1]·ω_f*.
@@ -648,7 +655,7 @@ def margins_near_limit(omega_f_star: dict, factors=(0.99, 1.01), params: PaperPa
 
 def ringing_near_limit(exact: dict, omega_f_star: dict, crossing: dict, factor: float = 1.02,
                        window=(1.0, 2.0), t0: float = 0.5, f_min: float = 10.0, t_final: float = 2.0) -> dict:
-    """The ring of the controller output just above the differentiator limit (chapter 10, the ringing table).
+    """The ring of v just above the differentiator limit (chapter 10, "Confirmation by simulation", its table).
 
     Every scheme of ``omega_f_star`` (scheme → ω_f*) runs with a filter at
     ``factor``·ω_f*; the ring is what the filter adds to v (the run minus
@@ -690,7 +697,8 @@ def noise_part_std(scheme: str, sigma: float, signal: str = "v", seed: int = 1, 
 
     Both runs are :func:`ehdob_core.simulate` of ``scheme`` with ``**kw``; the
     noisy one with ``noise_std=sigma`` and ``seed``.  Divided by ``sigma`` it
-    is the simulated counterpart of :func:`noise_gain` (chapter 10).
+    is the simulated counterpart of :func:`noise_gain` (chapter 10, "Noise: what
+    it does to tracking and to smoothness", "The DOB passes measurement noise to d̂", the exercises).
     """
     if not sigma > 0:
         raise ValueError(f"sigma must be > 0 (a noise std, deg), got {sigma!r}")
@@ -699,7 +707,7 @@ def noise_part_std(scheme: str, sigma: float, signal: str = "v", seed: int = 1, 
 
 
 def noise_gain_table(cases, sigma: float, seed: int = 2, t0: float = 0.5, t_final: float = 2.0) -> dict:
-    """Predicted against simulated noise in v, per unit noise std (chapter 10, the noise-gain table).
+    """Predicted against simulated noise in v, per unit noise std (chapter 10, "Noise: ...", its table).
 
     ``cases``: (scheme, estimator name, keywords of :func:`ehdob_core.simulate`)
     triples.  The prediction is :func:`noise_gain` of v with the linear load
@@ -727,7 +735,7 @@ def noise_gain_table(cases, sigma: float, seed: int = 2, t0: float = 0.5, t_fina
 
 def differentiator_bandwidth_sweep(scheme: str, omega_fs, sigma: float, window=(1.0, 2.0), seed: int = 1,
                                    t_final: float = 2.0) -> dict:
-    """Bandwidth against smoothness: ``scheme`` with a state-variable filter of every ω_f of ``omega_fs`` (chapter 10).
+    """``scheme`` with a state-variable filter of every ω_f of ``omega_fs`` (chapter 10, "Bandwidth against ...").
 
     Per ω_f a run without noise and one with position noise of std ``sigma``
     (deg, ``seed``), and the linear prediction :func:`noise_gain` of v.
@@ -754,7 +762,7 @@ def differentiator_bandwidth_sweep(scheme: str, omega_fs, sigma: float, window=(
 
 def encoder_runs(cases: dict, Ts: float, steps, window=(1.0, 2.0), t_final: float = 2.0,
                  params: PaperParams = PAPER) -> dict:
-    """Digital runs at the sample time ``Ts`` with an encoder of every step of ``steps`` (chapter 10, the encoder tables).
+    """Digital runs at ``Ts`` with an encoder of every step of ``steps`` (chapter 10, "A digital controller ...").
 
     ``cases``: (scheme, estimator name) → keywords of :func:`ehdob_core.simulate`;
     a step δy of 0 is no encoder (``quantization=0``).
@@ -789,7 +797,7 @@ def encoder_runs(cases: dict, Ts: float, steps, window=(1.0, 2.0), t_final: floa
 
 def encoder_vs_white_noise(encoder: dict, cases: dict, window=(1.0, 2.0), seed: int = 1,
                            t_final: float = 2.0) -> dict:
-    """The encoder of :func:`encoder_runs` against white noise of the same variance δy²/12 (chapter 10).
+    """The encoder of :func:`encoder_runs` against white noise of the same variance δy²/12 (chapter 10, its table).
 
     For every case of ``cases`` (a part of the encoder's, key → keywords of
     :func:`ehdob_core.simulate`) and every step δy > 0 of the encoder, the
@@ -822,7 +830,7 @@ def encoder_vs_white_noise(encoder: dict, cases: dict, window=(1.0, 2.0), seed: 
 
 def noise_seed_check(scheme: str, sigma: float, seeds=(11, 12), signal: str = "d_hat", t0: float = 0.5,
                      t_final: float = 1.0, **kw) -> dict:
-    """Is the simulator's noise reproducible from its seed, and of the same size for another seed? (chapter 10)
+    """Is the simulator's noise reproducible from its seed, and of the same size for another? (chapter 10)
 
     Runs ``scheme`` (``**kw``: keywords of :func:`ehdob_core.simulate`) twice with
     noise of std ``sigma`` and ``seeds[0]``, once with ``seeds[1]`` and once
@@ -845,7 +853,7 @@ def noise_seed_check(scheme: str, sigma: float, seeds=(11, 12), signal: str = "d
 
 
 def q_filter_noise_gains(taus, params: PaperParams = PAPER) -> dict:
-    """What the Q-filter's time constant τ does to the DOB's noise (chapter 10, exercise on τ).
+    """What the Q-filter's time constant τ of Eq. (7) does to the DOB's noise (chapter 10, the exercise on τ).
 
     Per τ of ``taus``: the high-frequency gain 4/(K_an ω_hn² τ³) of Q·G_n⁻¹
     (:func:`ehdob_core.dob.high_frequency_gain`), the linear noise gain of d̂
@@ -871,7 +879,7 @@ def q_filter_noise_gains(taus, params: PaperParams = PAPER) -> dict:
 
 
 def q_filter_overshoot(tau: float, n_points: int = 4001) -> float:
-    """Relative overshoot of the step response of the paper's Q-filter, Eq. (7) (chapter 10).
+    """Relative overshoot of the step response of the paper's Q-filter, Eq. (7) (chapter 10, the d̂ section).
 
     max of the step response of :func:`ehdob_core.dob.q_filter` (τ) over
     [0, 20τ] on ``n_points`` points, minus 1: the zero of 4τs + 1 makes it
@@ -885,7 +893,7 @@ def q_filter_overshoot(tau: float, n_points: int = 4001) -> float:
 
 
 def friction_reversal(result, t0: float, t1: float) -> dict:
-    """d and d̂ of a DOB run over [t0, t1], around a friction reversal (chapter 10, the d̂-noise figure).
+    """d and d̂ (Eqs. (3)-(6)) of a DOB run over [t0, t1], around a friction reversal (chapter 10, the d̂ figure).
 
     Returns a dict: ``d_max`` (max |d|, V), ``dhat_max`` (max d̂, V) and
     ``n_flip`` (the sign changes of ẏ, i.e. of the Coulomb friction).
@@ -919,7 +927,7 @@ def differentiator_limit_with_fast_pole(fast_pole: float, scheme: str = "gsmc", 
 def observer_noise_at_rms(scheme: str, target_rms: float, sigma: float, window=(1.0, 2.0), lo: float = 1.0,
                           hi: float = 10.0, rtol: float = 1e-3, seed: int = 1, t0: float = 0.5,
                           t_final: float = 2.0) -> tuple[float, float]:
-    """(α, noise in v): the slowest observer that tracks to ``target_rms`` and what it lets through (chapter 10, exercise).
+    """(α, noise in v): the slowest observer that tracks to ``target_rms``, and its noise (chapter 10, an exercise).
 
     α = :func:`slowest_observer_scale` in [lo, hi]; the noise is
     :func:`noise_part_std` of v (V) with position noise of std ``sigma`` (deg).
