@@ -16,15 +16,21 @@ with ``method`` for ``discretisation`` and ``sigma_method`` for
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import NamedTuple
+
 import numpy as np
 import scipy.optimize
 import control as ct
 
-from . import sampled
+from . import sampled, schemes
+from .checks import SimulationRefused
 from .dob import dob_ss
-from .model import SIGMA_STATE
+from .gsmc import closed_loop_matrix
+from .model import SIGMA_STATE, closed_loop_system, stability_matrix
 from .options import DIGITAL_DEFAULTS, DISCRETISATIONS, check_keywords
 from .params import PAPER, PaperParams
+from .plant import actual_plant_tf
 from .results import SimResult
 from .simulate import simulate
 
@@ -33,6 +39,9 @@ __all__ = [
     "simulate_sampled", "diverges", "critical_sample_time_by_simulation", "largest_held_offset",
     "chattering_amplitude", "in_layer_spectral_radius", "critical_boundary_layer", "chattering_measures",
     "sampled_chattering", "growth_per_sample", "compare_sigma_rules", "dob_estimate_gap",
+    "SampleTimeEstimates", "gsmc_sample_time_estimates", "DelayMargin", "delay_margin", "dob_held_vs_emulation",
+    "DOB_CASES", "DobConstructionRuns", "dob_construction_runs", "refusal_message", "chattering_table",
+    "MethodTable", "critical_sample_times_by_method", "sigma_rules_against",
 ]
 
 #: Discretisations accepted (those of :func:`control.sample_system` that give a causal controller).
@@ -308,3 +317,251 @@ def dob_estimate_gap(res: SimResult, t0: float = 1.0) -> float:
     if not np.any(late):
         raise ValueError(f"no sample at or after t0 = {t0!r} s (the run ends at {res.t[-1]:g} s)")
     return float(np.max(np.abs(res.d_hat[k] - np.squeeze(d_ind))[late]))
+
+
+# --------------------------------------------------------------------------- the going-digital chapter's experiments
+def _signed_pct(x: float, digits: int = 2) -> str:
+    """A signed percentage for a table, without a negative zero and with a true minus sign."""
+    s = f"{x:+.{digits}%}"
+    return s[1:] if float(s[:-1]) == 0 else s.replace("-", "−")
+
+
+@dataclass(frozen=True)
+class SampleTimeEstimates:
+    """Estimates of the GSMC's critical sample time against the sampled loop's (seconds; poles in rad/s).
+
+    Attributes
+    ----------
+    lam_fast_nominal, lam_fast_actual : float
+        The fastest (real) pole of A_n − b_n k (the nominal sliding dynamics,
+        Eq. (18)) and of the continuous closed loop with the actual plant (σ left out).
+    euler_nominal, euler_actual : float
+        Forward Euler on that pole: 2/|λ|.
+    zoh_scalar : float
+        The scalar ZOH model of the fast mode: (2/a) artanh(a/(βk₃)), a = 2ξ_hω_h, β = K_aω_h².
+    rule : float
+        2/(K_aω_h²k₃), the scalar model for a ≪ βk₃.
+    loop : float
+        :func:`ehdob_core.sampled.critical_sample_time` of the sampled GSMC loop.
+    """
+
+    lam_fast_nominal: float
+    lam_fast_actual: float
+    euler_nominal: float
+    euler_actual: float
+    zoh_scalar: float
+    rule: float
+    loop: float
+
+    def table(self) -> tuple[list[str], list[tuple[str, str, str]]]:
+        """``(headers, rows)`` of the chapter's table: each estimate in µs and its relative error."""
+        est = [("Euler, nominal pole", self.euler_nominal), ("Euler, actual pole", self.euler_actual),
+               ("ZOH scalar model", self.zoh_scalar), ("2/(K_a ω_h² k_3)", self.rule), ("sampled loop", self.loop)]
+        return (["estimate", "T_c [µs]", "against the sampled loop"],
+                [(n, f"{v * 1e6:.3f}", _signed_pct(v / self.loop - 1)) for n, v in est])
+
+
+def gsmc_sample_time_estimates(params: PaperParams = PAPER) -> SampleTimeEstimates:
+    """The four estimates of the GSMC's critical sample time of the going-digital chapter, and the exact one.
+
+    Section "Why so short: the GSMC's fast pole" and its table of estimates:
+    forward Euler z = 1 + λTs on the fast pole of the nominal sliding
+    dynamics A_n − b_n k (Eq. (18), gain k of Sec. 4) and on that of the loop
+    with the actual plant of Eq. (1); the scalar ZOH model of the fast mode,
+    ÿ_{k+1} = μÿ_k with μ = e^{−aTs} − (1 − e^{−aTs})βk₃/a, whose μ = −1 gives
+    T_c = (2/a) artanh(a/(βk₃)); its limit 2/(βk₃); and the sampled loop's T_c.
+
+    Parameters
+    ----------
+    params : PaperParams
+        The plant (actual and nominal) and the gain k; needs βk₃ > a (else the
+        scalar model has no critical sample time).
+    """
+    a, beta, k3 = 2 * params.xi_h * params.omega_h, params.K_a * params.omega_h**2, params.k[2]
+    if not beta * k3 > a:
+        raise ValueError(f"the scalar ZOH model needs K_a omega_h^2 k_3 > 2 xi_h omega_h, got k_3 = {k3!r}")
+    lam_n = np.linalg.eigvals(closed_loop_matrix(params))
+    cl = closed_loop_system("gsmc", params)
+    lam_a = np.linalg.eigvals(stability_matrix(cl.A, list(cl.state_labels)))
+    fast_n, fast_a = (float(lam[np.argmax(np.abs(lam))].real) for lam in (lam_n, lam_a))
+    return SampleTimeEstimates(fast_n, fast_a, 2 / abs(fast_n), 2 / abs(fast_a),
+                               float(2 / a * np.arctanh(a / (beta * k3))), 2 / (beta * k3),
+                               sampled.critical_sample_time("gsmc", params))
+
+
+class DelayMargin(NamedTuple):
+    """Phase margin ``pm`` (deg) at the gain crossover ``wgc`` (rad/s) and the delay margin ``dm`` = PM/ω_c (s)."""
+
+    pm: float
+    wgc: float
+    dm: float
+
+
+def delay_margin(scheme: str, params: PaperParams = PAPER) -> DelayMargin:
+    """Delay margin of the loop broken at the plant input, for the going-digital chapter's delay rule T_c ≈ 2 DM.
+
+    Section "Why the PID tolerates a much longer sample time": L(s) =
+    (k_p + k_i/s + k_d s)G_p(s) for the PID schemes (Sec. 4's gains), and
+    L(s) = (k₁ + k₂s + k₃s²)G_p(s) for the GSMC schemes (the state feedback of
+    Eq. (10) on [e, ė, ë]), with the actual plant G_p of Eq. (1); the DOB is left
+    out.  :func:`control.stability_margins` gives the phase margin PM and the
+    crossover ω_c; DM = PM/ω_c.
+    """
+    s_ = ct.tf("s")
+    if schemes.get(scheme).has_switching_function:
+        k = params.k
+        L = (k[0] + k[1] * s_ + k[2] * s_**2) * actual_plant_tf(params)
+    else:
+        L = (params.k_p + params.k_i / s_ + params.k_d * s_) * actual_plant_tf(params)
+    _, pm, _, _, wgc, _ = ct.stability_margins(L)
+    if not (np.isfinite(pm) and np.isfinite(wgc) and pm > 0):
+        raise ValueError(f"{scheme}: the loop has no positive phase margin (PM = {pm!r} deg)")
+    return DelayMargin(float(pm), float(wgc), float(np.deg2rad(pm) / wgc))
+
+
+def dob_held_vs_emulation(Ts_grid, scheme: str = "pid+dob", window=(1.0, 2.0), **kw) -> dict:
+    """RMS errors of the digital DOB fed the applied command against its emulation, at every sample time.
+
+    Section "The digital DOB: the applied command, or an emulation" (Eqs. (3)-(7)
+    sampled): each run is :func:`ehdob_core.simulate` of ``scheme`` with ``Ts`` and
+    ``dob_discretisation`` ``"held"`` or ``"emulation"`` (``**kw``: its other
+    keywords).  Returns a dict: ``continuous`` (the RMS error of the
+    continuous-time run over ``window``, deg) and arrays over ``Ts_grid`` of ``held``
+    and ``emulation``.
+    """
+    Ts_grid = np.atleast_1d(np.asarray(Ts_grid, dtype=float))
+    if Ts_grid.size == 0 or not np.all(Ts_grid > 0):
+        raise ValueError(f"Ts_grid must hold sample times > 0 s, got {Ts_grid!r}")
+    out = dict(continuous=simulate(scheme, **kw).rms(*window))
+    for m in ("held", "emulation"):
+        out[m] = np.array([simulate(scheme, Ts=float(T), dob_discretisation=m, **kw).rms(*window) for T in Ts_grid])
+    return out
+
+
+#: The cases of the going-digital chapter's table of DOB constructions: label -> keywords of simulate.
+DOB_CASES = {"continuous time": {}, "10 kHz, held command": dict(Ts=1e-4),
+             "10 kHz, emulation": dict(Ts=1e-4, dob_discretisation="emulation"),
+             "1 kHz, held command": dict(Ts=1e-3), "1 kHz, emulation": dict(Ts=1e-3, dob_discretisation="emulation")}
+
+
+@dataclass(frozen=True)
+class DobConstructionRuns:
+    """Runs of :data:`DOB_CASES`: ``pid_dob`` (2 s) and ``dob_gsmc`` (10 s, the stable cases only), label -> run."""
+
+    pid_dob: dict
+    dob_gsmc: dict
+
+    def table(self) -> tuple[list[str], list[tuple[str, ...]]]:
+        """``(headers, rows)``: PID+DOB's RMS 0-2 s, RMS 1-2 s, max 1-2 s and DOB+GSMC's RMS 8-10 s (deg)."""
+        cols = [("PID+DOB RMS 0-2 s", self.pid_dob, lambda r: r.rms(0, 2)),
+                ("PID+DOB RMS 1-2 s", self.pid_dob, lambda r: r.rms(1, 2)),
+                ("PID+DOB max 1-2 s", self.pid_dob, lambda r: r.max_abs(1, 2)),
+                ("DOB+GSMC RMS 8-10 s", self.dob_gsmc, lambda r: r.rms(8, 10))]
+        return (["error [deg]", *(lab for lab, _, _ in cols)],
+                [(c.replace(" command", ""), *(f"{f(runs[c]):.4f}" if c in runs else "unstable" for _, runs, f in cols))
+                 for c in self.pid_dob])
+
+
+def dob_construction_runs(params: PaperParams = PAPER) -> DobConstructionRuns:
+    """PID+DOB and DOB+GSMC in continuous time and digital at 10 kHz and 1 kHz, held command or emulation.
+
+    The going-digital chapter's table of DOB constructions (over the windows of
+    Sec. 4, as the reproduction chapter): every case of :data:`DOB_CASES`;
+    DOB+GSMC only where ``Ts`` lies below its critical sample time
+    (:func:`ehdob_core.sampled.critical_sample_time`), the others "unstable".
+    """
+    Tc = sampled.critical_sample_time("dob+gsmc", params)
+    return DobConstructionRuns(
+        {c: simulate("pid+dob", params=params, **kw) for c, kw in DOB_CASES.items()},
+        {c: simulate("dob+gsmc", 10.0, params=params, **kw) for c, kw in DOB_CASES.items() if kw.get("Ts", 0) < Tc})
+
+
+def refusal_message(scheme: str, Ts: float, **kw) -> str | None:
+    """The message with which :func:`ehdob_core.simulate` refuses ``scheme`` at ``Ts``, or None if it runs.
+
+    The going-digital chapter's check above the critical sample time: the
+    simulator's pre-check (:class:`ehdob_core.checks.SimulationRefused`).
+    ``**kw``: the other keywords of :func:`ehdob_core.simulate`.
+    """
+    try:
+        simulate(scheme, Ts=Ts, **kw)
+    except SimulationRefused as exc:
+        return str(exc)
+    return None
+
+
+def chattering_table(Ts_grid, ch: dict) -> tuple[list[str], list[tuple[str, ...]]]:
+    """``(headers, rows)`` of the going-digital chapter's table of the sampled relay.
+
+    ``ch`` is :func:`sampled_chattering` over ``Ts_grid``: per sample time the
+    switching rate, rate·Ts (the fraction of samples that switch), the total
+    variation of v, its ripple and the RMS error.
+    """
+    Ts_grid = np.atleast_1d(np.asarray(Ts_grid, dtype=float))
+    if any(len(ch[k]) != Ts_grid.size for k in ("rate", "tv", "amp", "rms")):
+        raise ValueError(f"ch must hold rate, tv, amp and rms with one value per Ts ({Ts_grid.size})")
+    return (["T_s [µs]", "rate [1/s]", "rate·T_s", "TV of v [V]", "ripple [V]", "RMS e [deg]"],
+            [(f"{T_ * 1e6:.1f}", f"{a:.0f}", f"{a * T_:.2f}", f"{b:.0f}", f"{c_:.3f}", f"{d_:.4f}")
+             for T_, a, b, c_, d_ in zip(Ts_grid, ch["rate"], ch["tv"], ch["amp"], ch["rms"])])
+
+
+@dataclass(frozen=True)
+class MethodTable:
+    """Critical sample times (s) by scheme and discretisation of the whole controller: (scheme, method) -> T_c."""
+
+    values: dict
+    schemes: tuple
+    methods: tuple
+
+    def __getitem__(self, key) -> float:
+        """T_c (s) of ``key`` = (scheme, method)."""
+        return self.values[key]
+
+    def table(self) -> tuple[list[str], list[tuple[str, ...]]]:
+        """``(headers, rows)``: one row per scheme (its label), T_c in ms per method."""
+        return (["T_c [ms]", *self.methods],
+                [(schemes.label(s), *(f"{self.values[(s, m)] * 1e3:.4f}" for m in self.methods))
+                 for s in self.schemes])
+
+
+def critical_sample_times_by_method(scheme_names, methods=METHODS, **kw) -> MethodTable:
+    """:func:`critical_sample_time` of every scheme for every discretisation of the whole controller.
+
+    The going-digital chapter's table of discretisations ("No rule for σ moves
+    the critical sample time; a different discretisation of the whole
+    controller can").  ``**kw``: the other keywords of :func:`critical_sample_time`.
+    """
+    names, methods = tuple(scheme_names), tuple(methods)
+    bad = [m for m in methods if m not in METHODS]
+    if not names or not methods or bad:
+        raise ValueError(f"need schemes and methods among {METHODS}, got {names!r} and {methods!r}")
+    return MethodTable({(s, m): critical_sample_time(s, m, **kw) for s in names for m in methods}, names, methods)
+
+
+def sigma_rules_against(scheme: str, Ts_grid, reference: str = "euler", others=("tustin", "backward_diff"),
+                        t0: float = 1.0, **kw) -> dict:
+    """Discretisations of σ (``sigma_method``) against a ``reference`` rule, at every sample time.
+
+    The going-digital chapter's exercise on backward differences for the
+    integral of the switching function (Eq. (9)): each run is
+    :func:`simulate_sampled` with ``sigma_method`` the ``reference`` or one of
+    ``others`` and ``**kw``.  Returns a dict: ``dy``, rule of ``others`` -> array
+    over ``Ts_grid`` of the largest difference of its position trajectory from
+    the reference's (deg); ``tv``, every rule -> array of the total variation of
+    v over [t0, end of the run] (V).  :func:`compare_sigma_rules` compares two.
+    """
+    others = tuple(others)
+    if not others or reference in others or len(set(others)) != len(others):
+        raise ValueError(f"others must name sigma discretisations other than reference {reference!r}, "
+                         f"each once, got {others!r}")
+    Ts_grid = np.atleast_1d(np.asarray(Ts_grid, dtype=float))
+    if Ts_grid.size == 0 or not np.all(Ts_grid > 0):
+        raise ValueError(f"Ts_grid must hold sample times > 0 s, got {Ts_grid!r}")
+    dy, tv = {m: [] for m in others}, {m: [] for m in (reference, *others)}
+    for Ts in Ts_grid:
+        r = {m: simulate_sampled(scheme, float(Ts), sigma_method=m, **kw) for m in tv}
+        for m in others:
+            dy[m].append(np.max(np.abs(r[reference].y - r[m].y)))
+        for m, x in r.items():
+            tv[m].append(x.total_variation(t0, x.t[-1]))
+    return dict(dy={m: np.array(v) for m, v in dy.items()}, tv={m: np.array(v) for m, v in tv.items()})

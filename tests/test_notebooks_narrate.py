@@ -29,7 +29,6 @@ TAUGHT_OR_TEXT = {
     ("02b-sliding-mode-primer", "d_sin"): "the disturbance the primer teaches with (its definition is the lesson)",
     ("02b-sliding-mode-primer", "d_big"): "the disturbance larger than the gain, defined where the lesson shows it",
     ("03-global-sliding-mode", "fmt_k"): "formats a gain vector for the printed comparison",
-    ("06-going-digital", "pct"): "formats a signed percentage for the table",
     ("06-going-digital", "loop_by_hand"): "the sampled loop re-derived from its blocks, asserted equal to the package",
     ("06-going-digital", "holds"): "the exercise's yes/no question, one call of digital.diverges",
 }
