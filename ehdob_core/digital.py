@@ -415,7 +415,7 @@ def delay_margin(scheme: str, params: PaperParams = PAPER) -> DelayMargin:
         L = (params.k_p + params.k_i / s_ + params.k_d * s_) * actual_plant_tf(params)
     _, pm, _, _, wgc, _ = ct.stability_margins(L)
     if not (np.isfinite(pm) and np.isfinite(wgc) and pm > 0):
-        raise ValueError(f"{scheme}: the loop has no positive phase margin (PM = {pm!r} deg)")
+        raise ValueError(f"{scheme}: the loop must have a positive phase margin, got PM = {float(pm):g} deg")
     return DelayMargin(float(pm), float(wgc), float(np.deg2rad(pm) / wgc))
 
 

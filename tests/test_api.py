@@ -152,6 +152,14 @@ KEYWORD_CALLS = {
         "pid", 1e-3, 10, **k),
     "digital.compare_sigma_rules": lambda **k: importlib.import_module("ehdob_core.digital").compare_sigma_rules(
         "gsmc", [1e-4], t_final=0.01, **k),
+    "digital.dob_held_vs_emulation": lambda **k: importlib.import_module("ehdob_core.digital").dob_held_vs_emulation(
+        [1e-3], t_final=0.01, window=(0.0, 0.01), **k),
+    "digital.refusal_message": lambda **k: importlib.import_module("ehdob_core.digital").refusal_message(
+        "pid", 1e-3, t_final=0.01, **k),
+    "digital.critical_sample_times_by_method": lambda **k: importlib.import_module(
+        "ehdob_core.digital").critical_sample_times_by_method(["pid"], ("zoh",), **k),
+    "digital.sigma_rules_against": lambda **k: importlib.import_module("ehdob_core.digital").sigma_rules_against(
+        "gsmc", [1e-4], t_final=0.01, **k),
     "dob.G_UY": lambda **k: eh.dob.G_UY(**k),
     "dob.G_DY": lambda **k: eh.dob.G_DY(**k),
     "frames.FrameSet.index_of": lambda **k: _fs().index_of(tau=0.01, **k),
