@@ -34,6 +34,7 @@ from .model import SIGMA_STATE, closed_loop_poles, closed_loop_system, controlle
 from .options import DEFAULT_H
 from .params import PAPER, PaperParams
 from .plant import plant_ss
+from .reproduce import theorem1_margin
 from .simulate import simulate
 
 __all__ = [
@@ -43,6 +44,7 @@ __all__ = [
     "equal_poles_rms_gap", "equal_poles_beating", "TRACKING_MEASURES", "tracking_measures",
     "ranking_by_measure", "gain_comparison_table", "friction_break_even", "lqr_weight_for_peak_v",
     "accuracy_and_chattering", "boundary_layer_sweep", "differentiator_max_real_part", "noise_sweep",
+    "SWITCH_REFERENCES", "boundary_layer_references", "boundary_layer_table", "switching_gain_sweep",
 ]
 
 _RTOL = 4 * np.finfo(float).eps
@@ -418,3 +420,58 @@ def noise_sweep(scheme: str, sigmas, window=(1.0, 2.0), t0: float = 0.5, seed: i
     return dict(clean=clean, rms=np.array([r.rms(*window) for r in noisy]),
                 tv=np.array([r.total_variation(*window) for r in noisy]),
                 vn=np.array([noise_std(r, clean, "v", t0) for r in noisy]))
+
+
+# --------------------------------------------------------------------------- chattering against accuracy: experiments
+#: The three references of the boundary-layer sweep (chapter 09): label -> keywords of simulate.
+SWITCH_REFERENCES = {"sgn": {}, "eq": dict(switch="eq"), "q = 0": dict(q=0.0)}
+
+
+def boundary_layer_references(scheme: str = "dob+gsmc", window=(1.0, 2.0), **kw) -> dict:
+    """:func:`accuracy_and_chattering` of the three references of the boundary-layer sweep.
+
+    Chapter "Chattering against accuracy", the sweep's table: the relay
+    sgn(s) of Eq. (10), ideal sliding (the equivalent control, ``switch="eq"``)
+    and no switching term (``q = 0``), as in :data:`SWITCH_REFERENCES`.  Each run
+    is :func:`ehdob_core.simulate` of ``scheme`` with ``**kw`` (``params``, ``Ts``,
+    ...).  Returns a dict label -> (RMS error [deg], total variation of v [V]) over ``window``.
+    """
+    return {lab: accuracy_and_chattering(simulate(scheme, **kw, **ref), *window)
+            for lab, ref in SWITCH_REFERENCES.items()}
+
+
+def boundary_layer_table(refs: dict) -> tuple[list[str], list[list[str]]]:
+    """``(headers, rows)`` of the chapter's table of references: ``refs`` is scenario -> :func:`boundary_layer_references`."""
+    if not refs or any(not isinstance(r, dict) or not r for r in refs.values()):
+        raise ValueError("refs must map each scenario to a dict label -> (RMS error, total variation)")
+    return (["scenario", "switch", "RMS error 1-2 s [deg]", "TV(v) 1-2 s [V]"],
+            [[name, lab, f"{a:.4f}", f"{b:.1f}"] for name in refs for lab, (a, b) in refs[name].items()])
+
+
+def switching_gain_sweep(qs, phis, scheme: str = "dob+gsmc", params: PaperParams = PAPER, window=(1.0, 2.0),
+                         rise: float = 1.05, **kw) -> dict:
+    """The boundary-layer sweep at several switching gains q, with condition (2) of Theorem 1 at each.
+
+    Chapter "Chattering against accuracy", exercise on the switching gain: for
+    every q of ``qs``, :func:`boundary_layer_sweep` over ``phis`` with
+    ``params.replace(q=q)`` and :func:`ehdob_core.reproduce.theorem1_margin` of the
+    relay's run over ``window``.  Returns a dict q -> dict: ``plateau`` (the RMS
+    error of the thinnest layer, deg), ``onset`` (the thinnest φ whose RMS error
+    exceeds ``rise`` times the plateau, divided by q; NaN if none does), ``sup``
+    (sup |d̃| over the window, V) and ``holds`` (q > sup |d̃|).
+    """
+    qs = [float(q) for q in qs]
+    if not qs or not all(np.isfinite(q) and q > 0 for q in qs):
+        raise ValueError(f"qs must hold switching gains > 0 (V), got {qs!r}")
+    if not rise > 1:
+        raise ValueError(f"rise must be > 1, got {rise!r}")
+    phis = np.atleast_1d(np.asarray(phis, dtype=float))
+    out = {}
+    for q in qs:
+        p = params.replace(q=q)
+        rms_q = boundary_layer_sweep(phis, scheme, window, params=p, **kw)[:, 0]
+        margin = theorem1_margin(simulate(scheme, params=p, **kw), *window)
+        above = rms_q > rise * rms_q[0]
+        out[q] = dict(plateau=rms_q[0], onset=phis[np.argmax(above)] / q if above.any() else float("nan"),
+                      sup=margin["sup_d_tilde"], holds=margin["holds"])
+    return out

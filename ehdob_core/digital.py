@@ -24,9 +24,10 @@ import scipy.optimize
 import control as ct
 
 from . import sampled, schemes
+from .analysis import accuracy_and_chattering, boundary_layer_sweep
 from .checks import SimulationRefused
 from .dob import dob_ss
-from .gsmc import closed_loop_matrix
+from .gsmc import check_theorem1, closed_loop_matrix
 from .model import SIGMA_STATE, closed_loop_system, stability_matrix
 from .options import DIGITAL_DEFAULTS, DISCRETISATIONS, check_keywords
 from .params import PAPER, PaperParams
@@ -41,7 +42,7 @@ __all__ = [
     "sampled_chattering", "growth_per_sample", "compare_sigma_rules", "dob_estimate_gap",
     "SampleTimeEstimates", "gsmc_sample_time_estimates", "DelayMargin", "delay_margin", "dob_held_vs_emulation",
     "DOB_CASES", "DobConstructionRuns", "dob_construction_runs", "refusal_message", "chattering_table",
-    "MethodTable", "critical_sample_times_by_method", "sigma_rules_against",
+    "MethodTable", "critical_sample_times_by_method", "sigma_rules_against", "digital_boundary_layer",
 ]
 
 #: Discretisations accepted (those of :func:`control.sample_system` that give a causal controller).
@@ -565,3 +566,36 @@ def sigma_rules_against(scheme: str, Ts_grid, reference: str = "euler", others=(
         for m, x in r.items():
             tv[m].append(x.total_variation(t0, x.t[-1]))
     return dict(dy={m: np.array(v) for m, v in dy.items()}, tv={m: np.array(v) for m, v in tv.items()})
+
+
+def digital_boundary_layer(Ts: float, scheme: str = "dob+gsmc", params: PaperParams = PAPER,
+                           grid=None, around=(0.5, 0.8, 1.25, 2.0), window=(1.0, 2.0), **kw) -> dict:
+    """The boundary layer of a digital GSMC: its critical width, its estimate and a sweep around it.
+
+    Chapter "Chattering against accuracy", section on the digital loop: the
+    critical layer φ_c of :func:`critical_boundary_layer` (the in-layer sampled
+    loop, w = s/φ, leaves the unit circle below it), its first-order estimate
+    c·b_n·q·Ts/2 (Theorem 1's c·b_n), the in-layer spectral radius at 0.99 and
+    1.01 φ_c, and :func:`ehdob_core.analysis.boundary_layer_sweep` of the digital
+    loop over ``grid`` (default 13 widths from 0.01 to 10⁴ deg) and the multiples
+    ``around`` of φ_c, with the relay's run.
+    ``**kw``: the other keywords of :func:`ehdob_core.simulate`.
+
+    Returns a dict: ``Ts``, ``phi_c``, ``est``, ``rho`` (the two spectral radii),
+    ``grid`` (sorted widths), ``vals`` ((RMS error, TV of v) per width over
+    ``window``), ``sgn`` (the relay's pair) and ``tv_at`` (width -> TV).
+    """
+    if not (np.isfinite(Ts) and Ts > 0):
+        raise ValueError(f"Ts must be a sample time > 0 s, got {Ts!r}")
+    around = np.asarray(around, dtype=float)
+    if around.size == 0 or not np.all(around > 0):
+        raise ValueError(f"around must hold factors > 0 of the critical width, got {around!r}")
+    phi_c = critical_boundary_layer(scheme, Ts, params=params)
+    estimate = check_theorem1(params).cb * params.q * Ts / 2
+    rho = tuple(in_layer_spectral_radius(scheme, Ts, f * phi_c, params=params) for f in (0.99, 1.01))
+    grid = np.logspace(-2, 4, 13) if grid is None else np.asarray(grid, dtype=float)
+    grid = np.sort(np.r_[grid, phi_c * around])
+    vals = boundary_layer_sweep(grid, scheme, window, Ts=Ts, params=params, **kw)
+    sgn = accuracy_and_chattering(simulate(scheme, Ts=Ts, params=params, **kw), *window)
+    return dict(Ts=Ts, phi_c=phi_c, est=estimate, rho=rho, grid=grid, vals=vals, sgn=sgn,
+                tv_at=dict(zip(grid, vals[:, 1])))

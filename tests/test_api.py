@@ -160,6 +160,12 @@ KEYWORD_CALLS = {
         "ehdob_core.digital").critical_sample_times_by_method(["pid"], ("zoh",), **k),
     "digital.sigma_rules_against": lambda **k: importlib.import_module("ehdob_core.digital").sigma_rules_against(
         "gsmc", [1e-4], t_final=0.01, **k),
+    "digital.digital_boundary_layer": lambda **k: importlib.import_module("ehdob_core.digital").digital_boundary_layer(
+        1e-4, grid=[1.0], around=(1.0,), t_final=0.01, window=(0.0, 0.01), **k),
+    "analysis.boundary_layer_references": lambda **k: importlib.import_module(
+        "ehdob_core.analysis").boundary_layer_references(t_final=0.01, window=(0.0, 0.01), **k),
+    "analysis.switching_gain_sweep": lambda **k: importlib.import_module("ehdob_core.analysis").switching_gain_sweep(
+        [2.0], [1.0], t_final=0.01, window=(0.0, 0.01), **k),
     "dob.G_UY": lambda **k: eh.dob.G_UY(**k),
     "dob.G_DY": lambda **k: eh.dob.G_DY(**k),
     "frames.FrameSet.index_of": lambda **k: _fs().index_of(tau=0.01, **k),

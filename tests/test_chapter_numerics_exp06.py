@@ -111,3 +111,56 @@ def test_sigma_rules_against_matches_direct_runs():
         assert out["tv"][m][0] == x.total_variation(0.02, x.t[-1])
     with pytest.raises(ValueError, match="others"):
         dg.sigma_rules_against("dob+gsmc", [1e-4], "euler", ("euler",))
+
+
+# --------------------------------------------------------------------------- chapter 09
+from ehdob_core import analysis  # noqa: E402
+
+SHORT = dict(t_final=0.05, window=(0.01, 0.05))
+
+
+def test_boundary_layer_references_are_the_three_direct_runs():
+    refs = analysis.boundary_layer_references(**SHORT)
+    assert list(refs) == ["sgn", "eq", "q = 0"]
+    for lab, kw in (("sgn", {}), ("eq", dict(switch="eq")), ("q = 0", dict(q=0.0))):
+        r = eh.simulate("dob+gsmc", 0.05, **kw)
+        assert refs[lab] == (r.rms(0.01, 0.05), r.total_variation(0.01, 0.05))
+    assert refs["q = 0"][1] < refs["sgn"][1]          # no switching term: far less variation of v
+    headers, rows = analysis.boundary_layer_table({"A": {"sgn": (0.012345, 678.94)}})
+    assert headers[0] == "scenario" and rows == [["A", "sgn", "0.0123", "678.9"]]
+    with pytest.raises(ValueError, match="refs must map"):
+        analysis.boundary_layer_table({"A": {}})
+
+
+def test_switching_gain_sweep_against_direct_runs_and_condition_2():
+    out = analysis.switching_gain_sweep([2.0], [1e-4, 1e4], **SHORT)
+    p = PAPER.replace(q=2.0)
+    thin = eh.simulate("dob+gsmc", 0.05, params=p, switch="sat", phi=1e-4).rms(0.01, 0.05)
+    thick = eh.simulate("dob+gsmc", 0.05, params=p, switch="sat", phi=1e4).rms(0.01, 0.05)
+    relay = eh.simulate("dob+gsmc", 0.05, params=p)
+    m = (relay.t >= 0.01) & (relay.t <= 0.05)
+    sup = np.max(np.abs(relay.d[m] - relay.d_hat[m]))           # sup |d - d_hat| over the window, by hand
+    e = out[2.0]
+    assert e["plateau"] == thin and np.isclose(e["sup"], sup, rtol=1e-12) and e["holds"] == (2.0 > sup)
+    assert (e["onset"] == 1e4 / 2.0) if thick > 1.05 * thin else np.isnan(e["onset"])
+    with pytest.raises(ValueError, match="qs must"):
+        analysis.switching_gain_sweep([], [1.0])
+    with pytest.raises(ValueError, match="rise"):
+        analysis.switching_gain_sweep([2.0], [1.0], rise=1.0)
+
+
+def test_digital_boundary_layer_threshold_estimate_and_runs():
+    d = dg.digital_boundary_layer(1e-4, grid=[1.0], **SHORT)
+    A_n, b_n = plant.companion_matrices(*PAPER.nominal)
+    assert np.isclose(d["est"], float(np.asarray(PAPER.c) @ b_n) * PAPER.q * 1e-4 / 2, rtol=1e-12)
+    assert d["rho"][0] > 1 > d["rho"][1]
+    assert np.isclose(d["rho"][0], dg.in_layer_spectral_radius("dob+gsmc", 1e-4, 0.99 * d["phi_c"]), rtol=1e-12)
+    assert np.all(np.diff(d["grid"]) > 0) and len(d["grid"]) == 5 and 1.0 in d["tv_at"]
+    r = eh.simulate("dob+gsmc", 0.05, Ts=1e-4, switch="sat", phi=float(0.8 * d["phi_c"]))
+    assert d["tv_at"][0.8 * d["phi_c"]] == r.total_variation(0.01, 0.05)
+    relay = eh.simulate("dob+gsmc", 0.05, Ts=1e-4)
+    assert d["sgn"] == (relay.rms(0.01, 0.05), relay.total_variation(0.01, 0.05))
+    with pytest.raises(ValueError, match="Ts must"):
+        dg.digital_boundary_layer(0.0)
+    with pytest.raises(ValueError, match="around"):
+        dg.digital_boundary_layer(1e-4, around=())
