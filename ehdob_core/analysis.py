@@ -432,16 +432,39 @@ def boundary_layer_references(scheme: str = "dob+gsmc", window=(1.0, 2.0), **kw)
 
     Chapter "Chattering against accuracy", the sweep's table: the relay
     sgn(s) of Eq. (10), ideal sliding (the equivalent control, ``switch="eq"``)
-    and no switching term (``q = 0``), as in :data:`SWITCH_REFERENCES`.  Each run
-    is :func:`ehdob_core.simulate` of ``scheme`` with ``**kw`` (``params``, ``Ts``,
-    ...).  Returns a dict label -> (RMS error [deg], total variation of v [V]) over ``window``.
+    and no switching term (``q = 0``), as in :data:`SWITCH_REFERENCES`.
+
+    Parameters
+    ----------
+    scheme : str
+        A scheme with a switching function.
+    window : (float, float)
+        The window (s) of :func:`accuracy_and_chattering`.
+    **kw
+        The other keywords of :func:`ehdob_core.simulate` (``params``, ``Ts``, ``t_final``, ...).
+
+    Returns
+    -------
+    dict
+        Label -> (RMS error [deg], total variation of v [V]).
     """
     return {lab: accuracy_and_chattering(simulate(scheme, **kw, **ref), *window)
             for lab, ref in SWITCH_REFERENCES.items()}
 
 
 def boundary_layer_table(refs: dict) -> tuple[list[str], list[list[str]]]:
-    """``(headers, rows)`` of the chapter's table of references: ``refs`` is scenario -> :func:`boundary_layer_references`."""
+    """``(headers, rows)`` of the boundary-layer chapter's table of references.
+
+    Parameters
+    ----------
+    refs : dict
+        Scenario -> :func:`boundary_layer_references` (a non-empty dict each; ValueError otherwise).
+
+    Returns
+    -------
+    (list of str, list of list of str)
+        One row per scenario and reference: RMS error and total variation of v.
+    """
     if not refs or any(not isinstance(r, dict) or not r for r in refs.values()):
         raise ValueError("refs must map each scenario to a dict label -> (RMS error, total variation)")
     return (["scenario", "switch", "RMS error 1-2 s [deg]", "TV(v) 1-2 s [V]"],
@@ -455,10 +478,32 @@ def switching_gain_sweep(qs, phis, scheme: str = "dob+gsmc", params: PaperParams
     Chapter "Chattering against accuracy", exercise on the switching gain: for
     every q of ``qs``, :func:`boundary_layer_sweep` over ``phis`` with
     ``params.replace(q=q)`` and :func:`ehdob_core.reproduce.theorem1_margin` of the
-    relay's run over ``window``.  Returns a dict q -> dict: ``plateau`` (the RMS
-    error of the thinnest layer, deg), ``onset`` (the thinnest φ whose RMS error
-    exceeds ``rise`` times the plateau, divided by q; NaN if none does), ``sup``
-    (sup |d̃| over the window, V) and ``holds`` (q > sup |d̃|).
+    relay's run over ``window``.
+
+    Parameters
+    ----------
+    qs : iterable of float
+        Switching gains (V), each > 0.
+    phis : array_like
+        Layer widths (deg), each > 0, thinnest first.
+    scheme : str
+        A scheme with a DOB and a switching function.
+    params : PaperParams
+        The scenario, whose q is replaced.
+    window : (float, float)
+        The window (s) of every measure.
+    rise : float
+        The factor (> 1) over the plateau that marks the onset of the accuracy price.
+    **kw
+        The other keywords of :func:`ehdob_core.simulate`.
+
+    Returns
+    -------
+    dict
+        q -> dict: ``plateau`` (the RMS error of the thinnest layer, deg),
+        ``onset`` (the thinnest φ whose RMS error exceeds ``rise`` times the
+        plateau, divided by q; NaN if none does), ``sup`` (sup |d̃|, V) and
+        ``holds`` (q > sup |d̃|, condition (2)).
     """
     qs = [float(q) for q in qs]
     if not qs or not all(np.isfinite(q) and q > 0 for q in qs):

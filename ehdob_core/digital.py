@@ -376,7 +376,13 @@ def gsmc_sample_time_estimates(params: PaperParams = PAPER) -> SampleTimeEstimat
     ----------
     params : PaperParams
         The plant (actual and nominal) and the gain k; needs βk₃ > a (else the
-        scalar model has no critical sample time).
+        scalar model has no critical sample time: ValueError).
+
+    Returns
+    -------
+    SampleTimeEstimates
+        The poles, the four estimates and the sampled loop's T_c; its
+        ``table()`` gives the chapter's table.
     """
     a, beta, k3 = 2 * params.xi_h * params.omega_h, params.K_a * params.omega_h**2, params.k[2]
     if not beta * k3 > a:
@@ -407,6 +413,18 @@ def delay_margin(scheme: str, params: PaperParams = PAPER) -> DelayMargin:
     Eq. (10) on [e, ė, ë]), with the actual plant G_p of Eq. (1); the DOB is left
     out.  :func:`control.stability_margins` gives the phase margin PM and the
     crossover ω_c; DM = PM/ω_c.
+
+    Parameters
+    ----------
+    scheme : str
+        A scheme of the registry: its outer controller picks L(s).
+    params : PaperParams
+        The actual plant and the gains.
+
+    Returns
+    -------
+    DelayMargin
+        ``(pm, wgc, dm)``; ValueError if the loop has no positive phase margin.
     """
     s_ = ct.tf("s")
     if schemes.get(scheme).has_switching_function:
@@ -425,10 +443,25 @@ def dob_held_vs_emulation(Ts_grid, scheme: str = "pid+dob", window=(1.0, 2.0), *
 
     Section "The digital DOB: the applied command, or an emulation" (Eqs. (3)-(7)
     sampled): each run is :func:`ehdob_core.simulate` of ``scheme`` with ``Ts`` and
-    ``dob_discretisation`` ``"held"`` or ``"emulation"`` (``**kw``: its other
-    keywords).  Returns a dict: ``continuous`` (the RMS error of the
-    continuous-time run over ``window``, deg) and arrays over ``Ts_grid`` of ``held``
-    and ``emulation``.
+    ``dob_discretisation`` ``"held"`` or ``"emulation"``.
+
+    Parameters
+    ----------
+    Ts_grid : array_like
+        Sample times (s), each > 0 and below the critical sample time (the
+        simulator's pre-check refuses the others).
+    scheme : str
+        A scheme with a DOB.
+    window : (float, float)
+        The window (s) of the RMS error.
+    **kw
+        The other keywords of :func:`ehdob_core.simulate` (``t_final``, ``params``, ...).
+
+    Returns
+    -------
+    dict
+        ``continuous``: the RMS error (deg) of the continuous-time run;
+        ``held``, ``emulation``: arrays of RMS errors, one per sample time.
     """
     Ts_grid = np.atleast_1d(np.asarray(Ts_grid, dtype=float))
     if Ts_grid.size == 0 or not np.all(Ts_grid > 0):
@@ -470,6 +503,16 @@ def dob_construction_runs(params: PaperParams = PAPER) -> DobConstructionRuns:
     Sec. 4, as the reproduction chapter): every case of :data:`DOB_CASES`;
     DOB+GSMC only where ``Ts`` lies below its critical sample time
     (:func:`ehdob_core.sampled.critical_sample_time`), the others "unstable".
+
+    Parameters
+    ----------
+    params : PaperParams
+        The plant, loads and gains of every run.
+
+    Returns
+    -------
+    DobConstructionRuns
+        The runs (PID+DOB over 2 s, DOB+GSMC over 10 s); ``table()`` gives the chapter's table.
     """
     Tc = sampled.critical_sample_time("dob+gsmc", params)
     return DobConstructionRuns(
@@ -482,7 +525,20 @@ def refusal_message(scheme: str, Ts: float, **kw) -> str | None:
 
     The going-digital chapter's check above the critical sample time: the
     simulator's pre-check (:class:`ehdob_core.checks.SimulationRefused`).
-    ``**kw``: the other keywords of :func:`ehdob_core.simulate`.
+
+    Parameters
+    ----------
+    scheme : str
+        The scheme to run.
+    Ts : float
+        The sample time (s).
+    **kw
+        The other keywords of :func:`ehdob_core.simulate`; an unknown one is a TypeError.
+
+    Returns
+    -------
+    str or None
+        The refusal's message, or None if the run was accepted (and simulated).
     """
     try:
         simulate(scheme, Ts=Ts, **kw)
@@ -494,9 +550,23 @@ def refusal_message(scheme: str, Ts: float, **kw) -> str | None:
 def chattering_table(Ts_grid, ch: dict) -> tuple[list[str], list[tuple[str, ...]]]:
     """``(headers, rows)`` of the going-digital chapter's table of the sampled relay.
 
-    ``ch`` is :func:`sampled_chattering` over ``Ts_grid``: per sample time the
-    switching rate, rate·Ts (the fraction of samples that switch), the total
-    variation of v, its ripple and the RMS error.
+    Section on the sampled relay (the quasi-sliding mode of Eq. (10) with a
+    held sgn(s)).
+
+    Parameters
+    ----------
+    Ts_grid : array_like
+        The sample times (s) of ``ch``.
+    ch : dict
+        :func:`sampled_chattering` over ``Ts_grid``: ``rate``, ``tv``, ``amp``,
+        ``rms``, one value per sample time (ValueError otherwise).
+
+    Returns
+    -------
+    (list of str, list of tuple of str)
+        Headers and rows: per sample time the switching rate, rate·Ts (the
+        fraction of samples that switch), the total variation of v, its ripple
+        and the RMS error.
     """
     Ts_grid = np.atleast_1d(np.asarray(Ts_grid, dtype=float))
     if any(len(ch[k]) != Ts_grid.size for k in ("rate", "tv", "amp", "rms")):
@@ -530,7 +600,21 @@ def critical_sample_times_by_method(scheme_names, methods=METHODS, **kw) -> Meth
 
     The going-digital chapter's table of discretisations ("No rule for σ moves
     the critical sample time; a different discretisation of the whole
-    controller can").  ``**kw``: the other keywords of :func:`critical_sample_time`.
+    controller can").
+
+    Parameters
+    ----------
+    scheme_names : iterable of str
+        The schemes (rows of the table).
+    methods : iterable of str
+        Discretisations among :data:`METHODS` (columns).
+    **kw
+        The other keywords of :func:`critical_sample_time`.
+
+    Returns
+    -------
+    MethodTable
+        T_c by (scheme, method), indexable as ``tab[(scheme, method)]``; ``table()`` gives the chapter's table.
     """
     names, methods = tuple(scheme_names), tuple(methods)
     bad = [m for m in methods if m not in METHODS]
@@ -546,10 +630,29 @@ def sigma_rules_against(scheme: str, Ts_grid, reference: str = "euler", others=(
     The going-digital chapter's exercise on backward differences for the
     integral of the switching function (Eq. (9)): each run is
     :func:`simulate_sampled` with ``sigma_method`` the ``reference`` or one of
-    ``others`` and ``**kw``.  Returns a dict: ``dy``, rule of ``others`` -> array
-    over ``Ts_grid`` of the largest difference of its position trajectory from
-    the reference's (deg); ``tv``, every rule -> array of the total variation of
-    v over [t0, end of the run] (V).  :func:`compare_sigma_rules` compares two.
+    ``others``.  :func:`compare_sigma_rules` compares two.
+
+    Parameters
+    ----------
+    scheme : str
+        A scheme with a switching function.
+    Ts_grid : array_like
+        Sample times (s), each > 0.
+    reference : str
+        The rule the others are compared with.
+    others : tuple of str
+        The other rules, each once and none the reference (ValueError otherwise).
+    t0 : float
+        Start (s) of the window of the total variation, which ends with the run.
+    **kw
+        The other keywords of :func:`simulate_sampled`.
+
+    Returns
+    -------
+    dict
+        ``dy``: rule of ``others`` -> array over ``Ts_grid`` of the largest
+        difference of its position trajectory from the reference's (deg);
+        ``tv``: every rule -> array of the total variation of v (V).
     """
     others = tuple(others)
     if not others or reference in others or len(set(others)) != len(others):
@@ -577,13 +680,31 @@ def digital_boundary_layer(Ts: float, scheme: str = "dob+gsmc", params: PaperPar
     loop, w = s/φ, leaves the unit circle below it), its first-order estimate
     c·b_n·q·Ts/2 (Theorem 1's c·b_n), the in-layer spectral radius at 0.99 and
     1.01 φ_c, and :func:`ehdob_core.analysis.boundary_layer_sweep` of the digital
-    loop over ``grid`` (default 13 widths from 0.01 to 10⁴ deg) and the multiples
-    ``around`` of φ_c, with the relay's run.
-    ``**kw``: the other keywords of :func:`ehdob_core.simulate`.
+    loop over a grid of widths and multiples of φ_c, with the relay's run.
 
-    Returns a dict: ``Ts``, ``phi_c``, ``est``, ``rho`` (the two spectral radii),
-    ``grid`` (sorted widths), ``vals`` ((RMS error, TV of v) per width over
-    ``window``), ``sgn`` (the relay's pair) and ``tv_at`` (width -> TV).
+    Parameters
+    ----------
+    Ts : float
+        The sample time (s), > 0 and below the critical sample time.
+    scheme : str
+        A scheme with a switching function.
+    params : PaperParams
+        The scenario.
+    grid : array_like, optional
+        Layer widths (deg); default 13 from 0.01 to 10⁴ deg.
+    around : array_like
+        Factors > 0 of φ_c added to the grid.
+    window : (float, float)
+        The window (s) of :func:`ehdob_core.analysis.accuracy_and_chattering`.
+    **kw
+        The other keywords of :func:`ehdob_core.simulate`.
+
+    Returns
+    -------
+    dict
+        ``Ts``, ``phi_c``, ``est``, ``rho`` (the in-layer spectral radii at 0.99
+        and 1.01 φ_c), ``grid`` (the sorted widths), ``vals`` ((RMS error, TV of
+        v) per width), ``sgn`` (the relay's pair) and ``tv_at`` (width -> TV).
     """
     if not (np.isfinite(Ts) and Ts > 0):
         raise ValueError(f"Ts must be a sample time > 0 s, got {Ts!r}")
