@@ -23,7 +23,8 @@ def test_gsmc_estimates_solve_the_scalar_model_and_the_euler_rule():
     assert np.isclose(est.euler_actual, 2 / np.max(np.abs(np.linalg.eigvals(A_p - np.outer(b_p, PAPER.k)))),
                       rtol=1e-3)
     # the sampled loop's Tc: the spectral radius crosses 1 there
-    assert eh.sampled_spectral_radius("gsmc", 0.999 * est.loop) < 1 <= eh.sampled_spectral_radius("gsmc", 1.001 * est.loop)
+    rho = [eh.sampled_spectral_radius("gsmc", f * est.loop) for f in (0.999, 1.001)]
+    assert rho[0] < 1 <= rho[1]
     headers, rows = est.table()
     assert len(headers) == 3 and [r[0] for r in rows][-1] == "sampled loop" and rows[-1][2] == "0.00%"
     assert rows[0][2].startswith("−") and rows[2][1] == f"{est.zoh_scalar * 1e6:.3f}"
