@@ -34,6 +34,7 @@ from .model import SIGMA_STATE, closed_loop_poles, closed_loop_system, controlle
 from .options import DEFAULT_H
 from .params import PAPER, PaperParams
 from .plant import plant_ss
+from .reproduce import theorem1_margin
 from .simulate import simulate
 
 __all__ = [
@@ -48,6 +49,7 @@ __all__ = [
     "ringing_near_limit", "noise_part_std", "noise_gain_table", "differentiator_bandwidth_sweep", "encoder_runs",
     "encoder_vs_white_noise", "noise_seed_check", "q_filter_noise_gains", "q_filter_overshoot", "friction_reversal",
     "differentiator_limit_with_fast_pole", "observer_noise_at_rms",
+    "SWITCH_REFERENCES", "boundary_layer_references", "boundary_layer_table", "switching_gain_sweep",
 ]
 
 _RTOL = 4 * np.finfo(float).eps
@@ -934,3 +936,103 @@ def observer_noise_at_rms(scheme: str, target_rms: float, sigma: float, window=(
     """
     alpha = slowest_observer_scale(scheme, target_rms, window, lo, hi, rtol=rtol, t_final=t_final)
     return alpha, noise_part_std(scheme, sigma, "v", seed, t0, t_final, **observer_options(alpha))
+
+
+# --------------------------------------------------------------------------- chattering against accuracy: experiments
+#: The three references of the boundary-layer sweep (chapter 09): label -> keywords of simulate.
+SWITCH_REFERENCES = {"sgn": {}, "eq": dict(switch="eq"), "q = 0": dict(q=0.0)}
+
+
+def boundary_layer_references(scheme: str = "dob+gsmc", window=(1.0, 2.0), **kw) -> dict:
+    """:func:`accuracy_and_chattering` of the three references of the boundary-layer sweep.
+
+    Chapter "Chattering against accuracy", the sweep's table: the relay
+    sgn(s) of Eq. (10), ideal sliding (the equivalent control, ``switch="eq"``)
+    and no switching term (``q = 0``), as in :data:`SWITCH_REFERENCES`.
+
+    Parameters
+    ----------
+    scheme : str
+        A scheme with a switching function.
+    window : (float, float)
+        The window (s) of :func:`accuracy_and_chattering`.
+    **kw
+        The other keywords of :func:`ehdob_core.simulate` (``params``, ``Ts``, ``t_final``, ...).
+
+    Returns
+    -------
+    dict
+        Label -> (RMS error [deg], total variation of v [V]).
+    """
+    return {lab: accuracy_and_chattering(simulate(scheme, **kw, **ref), *window)
+            for lab, ref in SWITCH_REFERENCES.items()}
+
+
+def boundary_layer_table(refs: dict) -> tuple[list[str], list[list[str]]]:
+    """``(headers, rows)`` of the boundary-layer chapter's table of references.
+
+    Parameters
+    ----------
+    refs : dict
+        Scenario -> :func:`boundary_layer_references` (a non-empty dict each; ValueError otherwise).
+
+    Returns
+    -------
+    (list of str, list of list of str)
+        One row per scenario and reference: RMS error and total variation of v.
+    """
+    if not refs or any(not isinstance(r, dict) or not r for r in refs.values()):
+        raise ValueError("refs must map each scenario to a dict label -> (RMS error, total variation)")
+    return (["scenario", "switch", "RMS error 1-2 s [deg]", "TV(v) 1-2 s [V]"],
+            [[name, lab, f"{a:.4f}", f"{b:.1f}"] for name in refs for lab, (a, b) in refs[name].items()])
+
+
+def switching_gain_sweep(qs, phis, scheme: str = "dob+gsmc", params: PaperParams = PAPER, window=(1.0, 2.0),
+                         rise: float = 1.05, **kw) -> dict:
+    """The boundary-layer sweep at several switching gains q, with condition (2) of Theorem 1 at each.
+
+    Chapter "Chattering against accuracy", exercise on the switching gain: for
+    every q of ``qs``, :func:`boundary_layer_sweep` over ``phis`` with
+    ``params.replace(q=q)`` and :func:`ehdob_core.reproduce.theorem1_margin` of the
+    relay's run over ``window``.
+
+    Parameters
+    ----------
+    qs : iterable of float
+        Switching gains (V), each > 0.
+    phis : array_like
+        Layer widths (deg), each > 0, thinnest first.
+    scheme : str
+        A scheme with a DOB and a switching function.
+    params : PaperParams
+        The scenario, whose q is replaced.
+    window : (float, float)
+        The window (s) of every measure.
+    rise : float
+        The factor (> 1) over the plateau that marks the onset of the accuracy price.
+    **kw
+        The other keywords of :func:`ehdob_core.simulate`.
+
+    Returns
+    -------
+    dict
+        q -> dict: ``plateau`` (the RMS error of the thinnest layer, deg),
+        ``onset`` (the thinnest φ whose RMS error exceeds ``rise`` times the
+        plateau, divided by q; NaN if none does), ``sup`` (sup |d̃|, V) and
+        ``holds`` (q > sup |d̃|, condition (2)).
+    """
+    qs = [float(q) for q in qs]
+    if not qs or not all(np.isfinite(q) and q > 0 for q in qs):
+        raise ValueError(f"qs must hold switching gains > 0 (V), got {qs!r}")
+    if not rise > 1:
+        raise ValueError(f"rise must be > 1, got {rise!r}")
+    phis = np.atleast_1d(np.asarray(phis, dtype=float))
+    out = {}
+    for q in qs:
+        p = params.replace(q=q)
+        rms_q = boundary_layer_sweep(phis, scheme, window, params=p, **kw)[:, 0]
+        margin = theorem1_margin(simulate(scheme, params=p, **kw), *window)
+        above = rms_q > rise * rms_q[0]
+        out[q] = dict(plateau=rms_q[0], onset=phis[np.argmax(above)] / q if above.any() else float("nan"),
+                      sup=margin["sup_d_tilde"], holds=margin["holds"])
+    return out
