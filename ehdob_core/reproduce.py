@@ -58,7 +58,9 @@ __all__ = [
     "write_outputs", "HEADLINE_T_FINAL", "HEADLINE_DIGITAL", "headline_numbers", "sliding_band",
     "sliding_fraction", "surface_return_time", "nominal_residual", "error_decomposition", "LOAD_READINGS",
     "load_readings", "load_readings_markdown", "window_span", "holds_word", "holds_where", "error_table_page",
-    "variants_table_page", "lqr_table_page", "chattering_table_page",
+    "variants_table_page", "lqr_table_page", "chattering_table_page", "actuator_peaks", "verdict_lines",
+    "dob_help_rms", "surface_facts", "decomposition_sizes", "ideal_case", "max_reading_change",
+    "initial_error_parts", "step_halving",
 ]
 
 #: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order (from the registry).
@@ -1157,3 +1159,173 @@ def chattering_table_page(rows: list[dict], h: float, Ts: float):
             "RMS Δv [V]", "max |Δv| [V]"]
     return table(head, [[name(r["key"]), _num(r["rms_e"], 4), _num(r["peak_v"], 2), _num(r["tv_v"], 0),
                          _num(r["switching_rate"], 0), _num(r["hf_rms"], 3), _num(r["hf_peak"], 3)] for r in rows])
+
+
+# ---------------------------------------------------------------------------
+# the chapter's experiments (notebooks/04-simulation-comparison): one call per computing cell
+# ---------------------------------------------------------------------------
+def _check_window(window, name: str = "window") -> tuple:
+    try:
+        (t0, t1), = _check_windows([window])
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
+    return t0, t1
+
+
+def _check_t_final(t_final) -> float:
+    if not (isinstance(t_final, (int, float)) and np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be finite and > 0 s, got {t_final!r}")
+    return float(t_final)
+
+
+def actuator_peaks(runs: Mapping[str, SimResult], window=(8.0, 10.0)) -> dict:
+    """The command of each run against the actuator (Sec. "The command against the actuator" of the chapter).
+
+    Returns scheme → ``peak`` (max |v| over the run, V), ``t_peak`` (when it
+    comes, s) and ``steady`` (max |v| over ``window``, V); v = u − d̂ of
+    Eq. (19).  For a GSMC the peak is the kick u(0) of Eq. (10)
+    (:func:`ehdob_core.gsmc.initial_control`).
+    """
+    t0, t1 = _check_window(window)
+    return {sc: dict(peak=r.max_abs(signal="v"), t_peak=float(r.t[np.argmax(np.abs(r.v))]),
+                     steady=r.max_abs(t0, t1, signal="v")) for sc, r in runs.items()}
+
+
+def verdict_lines(verd: dict) -> list[str]:
+    """The printed lines of a :func:`verdict`: per window the RMS e per scheme and the ranking's fate.
+
+    ``"0-2 s: RMS PID 0.1 ... deg -> ranking fails (by RMS: no, by max: no)"``
+    (the chapter's section "Verdict", the paper's Sec. 4 and Fig. 3).
+    """
+    yes = lambda ok: "yes" if ok else "no"
+    out = []
+    for w in verd["windows"]:
+        summary = ", ".join(f"{LABELS[s]} {w['rms'][s]:.4g}" for s in w["rms"])
+        out.append(f"{window_span(w['window'])}: RMS {summary} deg -> ranking {holds_word(w['holds'])} "
+                   f"(by RMS: {yes(w['rms_holds'])}, by max: {yes(w['max_holds'])})")
+    return out
+
+
+def dob_help_rms(t_final: float = 10.0, window=(8.0, 10.0)) -> dict:
+    """When does the DOB help the PID? RMS e over ``window`` of the runs that answer it (chapter 04).
+
+    Keys ``none`` and ``friction`` (scheme → RMS e, deg, of PID and PID+DOB
+    without any load and with friction alone) and ``pid on G_n`` (PID alone,
+    no load, on a plant equal to the nominal model, Eq. (4)'s G_UY ≈ G_n).
+    Runs through :func:`cached_run`.
+    """
+    t_final = _check_t_final(t_final)
+    t0, t1 = _check_window(window)
+    out = {load: {s: cached_run(s, t_final, load=load).rms(t0, t1) for s in ("pid", "pid+dob")}
+           for load in ("none", "friction")}
+    out["pid on G_n"] = cached_run("pid", t_final, load="none", params=PAPER.nominal_as_actual()).rms(t0, t1)
+    return out
+
+
+def surface_facts(result: SimResult, windows=((0.0, 0.3), (0.0, 2.0), (8.0, 10.0)), early: float = 0.3,
+                  saturated: float = 0.05) -> dict:
+    """Does a GSMC run slide? The numbers of the chapter's section "The state does not slide".
+
+    ``band`` (:func:`sliding_band`), ``fraction`` (window → :func:`sliding_fraction`),
+    ``s_max`` (max |s| over [0, ``early``]), ``t_back`` (:func:`surface_return_time`)
+    and ``w_plus`` (share of the samples with w = +1, the relay saturated, over
+    [0, ``saturated``]); s of Eq. (9).
+    """
+    if result.s is None:
+        raise ValueError(f"{result.scheme} has no switching function s (Eq. (9)): use a GSMC scheme")
+    for name, x in (("early", early), ("saturated", saturated)):
+        if not (np.isfinite(x) and x > 0):
+            raise ValueError(f"{name} must be finite and > 0 s, got {x!r}")
+    windows = _check_windows(windows)
+    return dict(band=sliding_band(result), fraction={w: sliding_fraction(result, *w) for w in windows},
+                s_max=float(np.max(np.abs(result.s[result.t <= early]))), t_back=surface_return_time(result),
+                w_plus=float(np.mean(result.w[result.t <= saturated] == 1.0)))
+
+
+def decomposition_sizes(result: SimResult, dec: dict, t1: float = 2.0, t_area: float = 0.3) -> dict:
+    """Sizes of the split e = e_free + e_forced of :func:`error_decomposition` over [0, ``t1``].
+
+    ``resid`` (max |e − e_free − e_forced|, deg: the split's error), ``forced_max``,
+    ``free_max`` (max |e_forced|, max |e_free|, deg), ``input_max`` (max |q w + d̃|, V)
+    and ``integral_max``: max over [0, ``t_area``] of the running integral
+    |∫(q w + d̃) dϑ| (V·s, by the rectangle rule on the step h), which Eq. (9)
+    makes −s/(c·b_n).
+    """
+    for name, x in (("t1", t1), ("t_area", t_area)):
+        if not (np.isfinite(x) and x > 0):
+            raise ValueError(f"{name} must be finite and > 0 s, got {x!r}")
+    m = result.t <= t1
+    return dict(resid=float(np.max(np.abs(result.e - dec["e_free"] - dec["e_forced"]))),
+                forced_max=float(np.max(np.abs(dec["e_forced"][m]))), free_max=float(np.max(np.abs(dec["e_free"][m]))),
+                input_max=float(np.max(np.abs(dec["forcing"][m]))),
+                integral_max=float(np.max(np.abs(np.cumsum(dec["forcing"][result.t <= t_area]) * result.h))))
+
+
+def ideal_case(t_final: float = 10.0, window=(8.0, 10.0), early: float = 0.5) -> dict:
+    """What Theorem 1 predicts in the ideal case, G_p = G_n and no load (chapter 04).
+
+    ``dev18``: max |e − Eq. (18)| of DOB+GSMC from the paper's x(0)
+    (:func:`sliding_prediction`); from x(0) = x_d(0) (:func:`matched_x0`):
+    ``gsmc_max_e`` and ``gsmc_sliding`` (max |e| and :func:`sliding_fraction`
+    of the GSMC alone), ``dob_late``, ``dob_early`` (max |e| of DOB+GSMC over
+    ``window`` and over [0, ``early``]) and ``dhat_peak`` (max |d̂| over [0, ``early``], V).
+    """
+    t_final = _check_t_final(t_final)
+    t0, t1 = _check_window(window)
+    if not (np.isfinite(early) and early > 0):
+        raise ValueError(f"early must be finite and > 0 s, got {early!r}")
+    Pn, x0m = PAPER.nominal_as_actual(), matched_x0(PAPER)
+    paper_x0 = cached_run("dob+gsmc", t_final, params=Pn, load="none")
+    gsmc_run = cached_run("gsmc", t_final, params=Pn, load="none", x0=x0m)
+    dob_run = cached_run("dob+gsmc", t_final, params=Pn, load="none", x0=x0m)
+    return dict(dev18=float(np.max(np.abs(paper_x0.e - sliding_prediction(paper_x0.t, Pn)))),
+                gsmc_max_e=gsmc_run.max_abs(), gsmc_sliding=sliding_fraction(gsmc_run),
+                dob_late=dob_run.max_abs(t0, t1), dob_early=dob_run.max_abs(0, early),
+                dhat_peak=dob_run.max_abs(0, early, signal="d_hat"))
+
+
+def max_reading_change(rows: list[dict], reading: str, against: str = "book (opposing, per rad)") -> float:
+    """Largest relative change |RMS_reading / RMS_against − 1| over the windows and schemes of :func:`load_readings`.
+
+    The chapter's "per degree moves no RMS error by more than ..." (errata E1, E2, E26).
+    """
+    by = {(r["reading"], r["window"]): r["rms"] for r in rows}
+    windows = [w for (name, w) in by if name == against]
+    for name in (reading, against):
+        if not any(r["reading"] == name for r in rows):
+            raise ValueError(f"reading {name!r} is not in the rows; they have: "
+                             f"{', '.join(dict.fromkeys(r['reading'] for r in rows))}")
+    return max(abs(by[reading, w][s] / by[against, w][s] - 1) for w in windows for s in by[against, w])
+
+
+def initial_error_parts(t_final: float = 2.0, n: int = 4001, params: PaperParams = PAPER) -> dict:
+    """Eq. (18) from each part of x_e(0) alone, on ``n`` points of [0, ``t_final``] (study question 2, exercise 1).
+
+    ``peak_offset`` and ``rms_offset``: max |e| and RMS e (deg) of the response to
+    the position offset alone, x_e(0) = [−x₁(0), 0, 0] (the velocity-matched
+    variant); ``peak_velocity``: max |e| of the response to the velocity
+    error alone, [0, ẏ_d(0) − x₂(0), 0] (:func:`ehdob_core.gsmc.sliding_error_response`).
+    """
+    from .results import windowed_rms
+    t_final = _check_t_final(t_final)
+    if not (isinstance(n, (int, np.integer)) and n >= 2):
+        raise ValueError(f"n must be an integer ≥ 2, got {n!r}")
+    t = np.linspace(0, t_final, n)
+    e_off = _gsmc.sliding_error_response(t, [-params.x0[0], 0.0, 0.0], params)[0]
+    e_vel = _gsmc.sliding_error_response(t, [0.0, initial_error(params)[1], 0.0], params)[0]
+    return dict(peak_offset=float(np.max(np.abs(e_off))), rms_offset=windowed_rms(t, e_off),
+                peak_velocity=float(np.max(np.abs(e_vel))))
+
+
+def step_halving(t_final: float = 2.0, window=(1.0, 2.0)) -> dict:
+    """The relay of DOB+GSMC at the default step h and at h/2 (study question 4 of chapter 04).
+
+    :func:`chattering_rows` over ``window`` keyed ``h`` and ``h/2`` (and ``eq``,
+    ideal sliding, the reference of v − v_eq): RMS e, TV(v), sign changes per
+    second, RMS of v − v_eq.
+    """
+    t_final = _check_t_final(t_final)
+    r_h = cached_run("dob+gsmc", t_final)
+    chat = {"eq": ("eq", cached_run("dob+gsmc", t_final, switch="eq")), "h": ("h", r_h),
+            "h/2": ("h/2", cached_run("dob+gsmc", t_final, h=r_h.h / 2))}
+    return {r["key"]: r for r in chattering_rows(chat, window)}
