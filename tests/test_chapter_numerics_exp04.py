@@ -1,0 +1,118 @@
+"""Experiments moved from chapters 4, 8 and 7 into the package, anchored on independent values.
+
+Short horizons and hand-made inputs: each new function is checked against a
+direct :func:`ehdob_core.simulate` run, an analytic value or a hand computation.
+"""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import ehdob_core as eh
+from ehdob_core import gsmc
+from ehdob_core import reproduce as rp
+from ehdob_core.params import PAPER
+
+
+# --------------------------------------------------------------------------- chapter 4
+def test_actuator_peaks_gsmc_kick_is_eq10_at_t0():
+    r = eh.simulate("dob+gsmc", 0.05)
+    a = rp.actuator_peaks({"dob+gsmc": r}, (0.02, 0.05))["dob+gsmc"]
+    assert np.isclose(a["peak"], gsmc.initial_control(PAPER), rtol=1e-9) and a["t_peak"] == 0.0
+    m = (r.t >= 0.02) & (r.t <= 0.05)
+    assert np.isclose(a["steady"], np.max(np.abs(r.v[m])), rtol=1e-12)
+    with pytest.raises(ValueError, match="window"):
+        rp.actuator_peaks({"dob+gsmc": r}, (0.05, 0.02))
+
+
+def test_verdict_lines_write_the_numbers_given():
+    w = dict(window=(0.0, 2.0), rms={"pid": 0.5, "pid+dob": 0.25, "dob+gsmc": 1.0}, holds=False,
+             rms_holds=False, max_holds=True)
+    line, = rp.verdict_lines({"windows": [w]})
+    assert line == ("0-2 s: RMS PID 0.5, PID+DOB 0.25, DOB+GSMC 1 deg -> ranking fails "
+                    "(by RMS: no, by max: yes)")
+
+
+def test_dob_help_rms_are_direct_runs():
+    out = rp.dob_help_rms(0.4, (0.2, 0.4))
+    assert np.isclose(out["none"]["pid+dob"], eh.simulate("pid+dob", 0.4, load="none").rms(0.2, 0.4), rtol=1e-9)
+    assert np.isclose(out["friction"]["pid"], eh.simulate("pid", 0.4, load="friction").rms(0.2, 0.4), rtol=1e-9)
+    on_model = eh.simulate("pid", 0.4, load="none", params=PAPER.nominal_as_actual()).rms(0.2, 0.4)
+    assert np.isclose(out["pid on G_n"], on_model, rtol=1e-9)
+    with pytest.raises(ValueError, match="t_final"):
+        rp.dob_help_rms(-1.0)
+
+
+def test_surface_facts_by_hand_on_a_short_run():
+    r = eh.simulate("dob+gsmc", 0.3)
+    f = rp.surface_facts(r, ((0.0, 0.3),), early=0.3, saturated=0.05)
+    _, b_n = gsmc.nominal_state_matrices(PAPER)
+    band = 2 * float(np.asarray(PAPER.c) @ b_n) * PAPER.q * r.h                 # 2·c·b_n·q·h
+    assert np.isclose(f["band"], band, rtol=1e-12)
+    assert np.isclose(f["fraction"][(0.0, 0.3)], np.mean(np.abs(r.s) <= band))
+    assert f["s_max"] == np.max(np.abs(r.s)) and f["w_plus"] == np.mean(r.w[r.t <= 0.05] == 1.0)
+    with pytest.raises(ValueError, match="switching function"):
+        rp.surface_facts(eh.simulate("pid", 0.01))
+    with pytest.raises(ValueError, match="early"):
+        rp.surface_facts(r, early=0.0)
+
+
+def test_decomposition_sizes_on_hand_made_arrays():
+    t = np.arange(5) * 0.5                                            # 0 .. 2 s, h = 0.5
+    res = SimpleNamespace(t=t, h=0.5, e=np.array([1.0, 2.0, 3.0, 4.0, 5.0]))
+    dec = dict(e_free=np.array([1.0, 1.5, 3.0, 3.0, 1.0]), e_forced=np.array([0.0, 0.5, -0.1, 1.0, 0.0]),
+               forcing=np.array([1.0, -3.0, 1.0, 0.0, 9.0]))
+    s = rp.decomposition_sizes(res, dec, t1=1.5, t_area=1.0)
+    assert s["resid"] == 4.0 and s["forced_max"] == 1.0 and s["free_max"] == 3.0 and s["input_max"] == 3.0
+    assert s["integral_max"] == 1.0                      # |cumsum([1, -3, 1]) · 0.5| = [0.5, 1, 0.5]
+    with pytest.raises(ValueError, match="t_area"):
+        rp.decomposition_sizes(res, dec, t_area=-1.0)
+
+
+def test_ideal_case_is_theorem1_on_a_short_run():
+    out = rp.ideal_case(0.5, (0.25, 0.5), early=0.25)
+    # G_p = G_n, no load, x(0) = x_d(0): x_e ≡ 0 and the GSMC stays on s = 0
+    assert out["gsmc_max_e"] < 1e-3 and out["gsmc_sliding"] == 1.0
+    direct = eh.simulate("dob+gsmc", 0.5, params=PAPER.nominal_as_actual(), load="none", x0=rp.matched_x0())
+    assert np.isclose(out["dob_late"], direct.max_abs(0.25, 0.5), rtol=1e-9)
+    assert out["dev18"] < 1e-3
+    with pytest.raises(ValueError, match="early"):
+        rp.ideal_case(0.5, (0.25, 0.5), early=np.nan)
+
+
+def test_max_reading_change_by_hand():
+    rows = [dict(reading="book (opposing, per rad)", window=(0.0, 2.0), rms={"pid": 1.0, "pid+dob": 2.0}),
+            dict(reading="per degree", window=(0.0, 2.0), rms={"pid": 1.1, "pid+dob": 1.0}),
+            dict(reading="book (opposing, per rad)", window=(8.0, 10.0), rms={"pid": 4.0, "pid+dob": 4.0}),
+            dict(reading="per degree", window=(8.0, 10.0), rms={"pid": 4.0, "pid+dob": 3.0})]
+    assert np.isclose(rp.max_reading_change(rows, "per degree"), 0.5)          # 1.0 / 2.0 - 1
+    with pytest.raises(ValueError, match="sign reversed"):
+        rp.max_reading_change(rows, "sign reversed")
+
+
+def test_initial_error_parts_add_up_to_eq18():
+    out = rp.initial_error_parts(2.0, 2001)
+    t = np.linspace(0, 2, 2001)
+    Acl = gsmc.closed_loop_matrix(PAPER)
+    e_off = np.array([(scipy.linalg.expm(Acl * ti) @ [-PAPER.x0[0], 0, 0])[0] for ti in t[::50]])
+    assert np.isclose(out["peak_offset"], abs(PAPER.x0[0]))       # the offset decays from its initial value
+    assert np.max(np.abs(e_off)) <= out["peak_offset"] + 1e-12
+    # linear: the velocity part is the full response of Eq. (18) minus the offset's
+    full = rp.sliding_prediction(t)
+    e_off_all = gsmc.sliding_error_response(t, [-PAPER.x0[0], 0, 0])[0]
+    assert np.isclose(out["peak_velocity"], np.max(np.abs(full - e_off_all)), rtol=1e-6)
+    with pytest.raises(ValueError, match="n must be"):
+        rp.initial_error_parts(2.0, 1)
+
+
+def test_step_halving_rows_are_direct_runs():
+    rows = rp.step_halving(0.1, (0.05, 0.1))
+    assert set(rows) == {"eq", "h", "h/2"}
+    h = eh.simulate("dob+gsmc", 0.1).h
+    direct = eh.simulate("dob+gsmc", 0.1, h=h / 2)
+    assert np.isclose(rows["h/2"]["rms_e"], direct.rms(0.05, 0.1), rtol=1e-9)
+    assert np.isclose(rows["h/2"]["switching_rate"], direct.switching_rate(0.05, 0.1))
+    assert rows["eq"]["hf_rms"] == 0.0
