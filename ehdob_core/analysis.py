@@ -43,6 +43,7 @@ __all__ = [
     "equal_poles_rms_gap", "equal_poles_beating", "TRACKING_MEASURES", "tracking_measures",
     "ranking_by_measure", "gain_comparison_table", "friction_break_even", "lqr_weight_for_peak_v",
     "accuracy_and_chattering", "boundary_layer_sweep", "differentiator_max_real_part", "noise_sweep",
+    "command_kicks", "budget_equal_poles", "gain_families", "equal_pole_peaks",
 ]
 
 _RTOL = 4 * np.finfo(float).eps
@@ -418,3 +419,100 @@ def noise_sweep(scheme: str, sigmas, window=(1.0, 2.0), t0: float = 0.5, seed: i
     return dict(clean=clean, rms=np.array([r.rms(*window) for r in noisy]),
                 tv=np.array([r.total_variation(*window) for r in noisy]),
                 vn=np.array([noise_std(r, clean, "v", t0) for r in noisy]))
+
+
+# --------------------------------------------------------------------------- the better-gains chapter's experiments (chapter 08)
+def _check_window(window) -> tuple[float, float]:
+    try:
+        t0, t1 = (float(x) for x in window)
+    except (TypeError, ValueError):
+        raise ValueError(f"window must be a pair (t0, t1) in s, got {window!r}") from None
+    if not (np.isfinite(t0) and np.isfinite(t1) and 0 <= t0 < t1):
+        raise ValueError(f"window must satisfy 0 ≤ t0 < t1 (finite, s), got {window!r}")
+    return t0, t1
+
+
+def command_kicks(runs, params: PaperParams = PAPER, window=(0.0, 2.0)) -> dict:
+    """The actuator budget of the better-gains chapter: the PID's peak command and both kicks v(0).
+
+    ``runs``: scheme → :class:`~ehdob_core.results.SimResult` with ``"pid"`` and
+    ``"dob+gsmc"`` of the paper's scenario.  Returns ``V`` (the PID's max |v|
+    over ``window``, V) and ``t_peak`` (when it comes, s); ``pid_v0`` (the
+    closed form k_p e(0) + k_d ė(0) of the PID's kick) and ``pid_v0_sim``
+    (the run's v(0)); ``gsmc_v0`` (u(0) of Eq. (10),
+    :func:`ehdob_core.gsmc.initial_control`), ``gsmc_v0_sim`` and
+    ``gsmc_peak`` (the DOB+GSMC run's v(0) and max |v| over ``window``).
+    """
+    from .gsmc import initial_control
+    from .reproduce import initial_error
+    missing = [s for s in ("pid", "dob+gsmc") if s not in runs]
+    if missing:
+        raise ValueError(f"runs must contain 'pid' and 'dob+gsmc'; missing {missing}")
+    t0, t1 = _check_window(window)
+    r_pid, r_g = runs["pid"], runs["dob+gsmc"]
+    x_e0 = initial_error(params)
+    return dict(V=r_pid.max_abs(t0, t1, signal="v"), t_peak=float(r_pid.t[np.argmax(np.abs(r_pid.v))]),
+                pid_v0=params.k_p * x_e0[0] + params.k_d * x_e0[1], pid_v0_sim=float(r_pid.v[0]),
+                gsmc_v0=initial_control(params), gsmc_v0_sim=float(r_g.v[0]),
+                gsmc_peak=r_g.max_abs(t0, t1, signal="v"))
+
+
+def budget_equal_poles(v_limit: float, lo: float, hi: float, params: PaperParams = PAPER) -> dict:
+    """The fastest three equal sliding poles within a command budget (the better-gains chapter's k*).
+
+    ``w0_bar``: the ω₀ in [lo, hi] whose kick v(0) (:func:`ehdob_core.gsmc.equal_pole_kick`,
+    closed form) equals ``v_limit`` (brentq; the kick must rise through it on
+    [lo, hi]); ``w0``: the ω₀ whose simulated peak |v| over 0-2 s equals it
+    (:func:`fastest_equal_poles` on [w0_bar/2, w0_bar], rtol 1e-6; the peak
+    comes just after the kick, so w0 < w0_bar); ``k`` (its gain,
+    :func:`ehdob_core.gsmc.equal_pole_gain`) and ``params`` (``params`` with
+    that k).
+    """
+    from .gsmc import as_gain, equal_pole_kick
+    if not (np.isfinite(v_limit) and v_limit > 0):
+        raise ValueError(f"v_limit must be finite and > 0 V, got {v_limit!r}")
+    if not 0 < lo < hi:
+        raise ValueError(f"need 0 < lo < hi, got lo={lo!r}, hi={hi!r}")
+    w0_bar = float(scipy.optimize.brentq(lambda w0: equal_pole_kick(params, w0) - v_limit, lo, hi))
+    w0 = fastest_equal_poles(v_limit, 0.5 * w0_bar, w0_bar, rtol=1e-6, params=params)
+    k = equal_pole_gain(params, w0)
+    return dict(w0_bar=w0_bar, w0=w0, k=k, params=params.replace(k=as_gain(k)))
+
+
+def gain_families(omega0s, q_paper, q_free, params: PaperParams = PAPER) -> dict:
+    """The three gain families of the better-gains chapter's trade-off figure, as :func:`gain_design_metrics`.
+
+    ``"three equal poles"`` (:func:`ehdob_core.gsmc.equal_pole_gain` at each ω₀ of
+    ``omega0s``), ``"LQR diag(q1, .01, .01)"`` (the paper's weights with q₁ from
+    ``q_paper``) and ``"LQR diag(q1, 0, 0)"`` (q₁ from ``q_free``,
+    :func:`ehdob_core.gsmc.lqr_gain`, R = 1): a list of metric dicts each.
+    """
+    from .gsmc import lqr_gain
+    grids = {}
+    for name, values in (("omega0s", omega0s), ("q_paper", q_paper), ("q_free", q_free)):
+        v = np.asarray(values, float).ravel()
+        if v.size == 0 or not np.all(np.isfinite(v) & (v > 0)):
+            raise ValueError(f"{name} must be a non-empty sequence of finite values > 0, got {values!r}")
+        grids[name] = v
+    metrics = lambda k: gain_design_metrics(k, params)
+    return {"three equal poles": [metrics(equal_pole_gain(params, w)) for w in grids["omega0s"]],
+            "LQR diag(q1, .01, .01)": [metrics(lqr_gain(params, Q=(q, 0.01, 0.01))) for q in grids["q_paper"]],
+            "LQR diag(q1, 0, 0)": [metrics(lqr_gain(params, Q=(q, 0.0, 0.0))) for q in grids["q_free"]]}
+
+
+def equal_pole_peaks(omega0s, after: float = 0.05, params: PaperParams = PAPER, t_final: float = 2.0) -> dict:
+    """When the peak command of DOB+GSMC comes along the equal-pole family, and the error left after the kick.
+
+    For each ω₀ of ``omega0s`` (k = :func:`ehdob_core.gsmc.equal_pole_gain`):
+    ``t_peak`` (the time of max |v|, s) and ``late_e`` (max |e| over
+    [``after``, ``t_final``], deg) of the paper's scenario; arrays.
+    """
+    from .gsmc import as_gain
+    w = np.asarray(omega0s, float).ravel()
+    if w.size == 0 or not np.all(np.isfinite(w) & (w > 0)):
+        raise ValueError(f"omega0s must be a non-empty sequence of finite values > 0 rad/s, got {omega0s!r}")
+    if not 0 <= after < t_final:
+        raise ValueError(f"need 0 ≤ after < t_final, got after={after!r}, t_final={t_final!r}")
+    runs = [simulate("dob+gsmc", t_final, params=params, k=as_gain(equal_pole_gain(params, x))) for x in w]
+    return dict(t_peak=np.array([r.t[np.argmax(np.abs(r.v))] for r in runs]),
+                late_e=np.array([r.max_abs(after, t_final) for r in runs]))

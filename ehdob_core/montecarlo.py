@@ -28,7 +28,7 @@ __all__ = [
     "UNCERTAIN", "LOADS", "DEFAULT_SPREAD", "FRICTION_TO_ZERO_SPREAD", "OK", "UNSTABLE", "DIVERGED",
     "STATUS_NAMES", "draw_factors", "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult",
     "run_monte_carlo", "summary_table", "relative_spread", "parameter_sweeps", "small_gain_counts",
-    "bootstrap_se",
+    "bootstrap_se", "ranking_per_plant",
 ]
 
 #: The plant and load parameters that are uncertain (the controllers keep the nominal model).
@@ -350,3 +350,17 @@ def bootstrap_se(values, sizes, n_boot: int = 2000, rng=None) -> dict[int, tuple
         boot = x[rng.integers(0, x.size, size=(int(n_boot), int(n)))]
         out[int(n)] = (float(np.std(np.median(boot, axis=1))), float(np.std(np.percentile(boot, 95, axis=1))))
     return out
+
+
+def ranking_per_plant(result: MonteCarloResult, order=None) -> np.ndarray:
+    """Per plant: does the paper's ranking (errors decreasing along ``order``) hold by RMS error?
+
+    ``order`` defaults to the paper's PID, PID+DOB, DOB+GSMC (Sec. 4, Fig. 3;
+    :func:`ehdob_core.reproduce.ranking_holds`), every scheme in ``result``.
+    A plant where a run did not complete (NaN) counts as not holding.
+    """
+    order = tuple(_schemes.PAPER_SCHEMES if order is None else order)
+    if len(order) < 2:
+        raise ValueError(f"order must name at least two schemes, got {order!r}")
+    rms = np.array([result.rms[result.index(s)] for s in order])
+    return np.all(rms[:-1] > rms[1:], axis=0)
