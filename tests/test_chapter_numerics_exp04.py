@@ -116,3 +116,62 @@ def test_step_halving_rows_are_direct_runs():
     assert np.isclose(rows["h/2"]["rms_e"], direct.rms(0.05, 0.1), rtol=1e-9)
     assert np.isclose(rows["h/2"]["switching_rate"], direct.switching_rate(0.05, 0.1))
     assert rows["eq"]["hf_rms"] == 0.0
+
+
+# --------------------------------------------------------------------------- chapter 8
+from ehdob_core import analysis, montecarlo as mc          # noqa: E402
+
+
+def test_command_kicks_closed_forms_against_short_runs():
+    runs = {s: eh.simulate(s, 0.05) for s in ("pid", "dob+gsmc")}
+    out = analysis.command_kicks(runs, window=(0.0, 0.05))
+    e0, de0 = -PAPER.x0[0], 2 * np.pi * PAPER.amplitude * PAPER.frequency - PAPER.x0[1]   # x_d(0) − x(0)
+    assert np.isclose(out["pid_v0"], PAPER.k_p * e0 + PAPER.k_d * de0, rtol=1e-12)
+    assert np.isclose(out["pid_v0_sim"], out["pid_v0"], rtol=1e-12)
+    assert np.isclose(out["gsmc_v0_sim"], gsmc.initial_control(PAPER), rtol=1e-12)
+    assert out["V"] == np.max(np.abs(runs["pid"].v)) and out["gsmc_peak"] == np.max(np.abs(runs["dob+gsmc"].v))
+    with pytest.raises(ValueError, match="dob\\+gsmc"):
+        analysis.command_kicks({"pid": runs["pid"]})
+
+
+def test_budget_equal_poles_meets_the_limit_in_closed_form_and_simulated():
+    v_limit = 11.0
+    lo = PAPER.omega_hn / np.sqrt(3)
+    hi = 2 * (2 * np.pi * PAPER.amplitude * PAPER.frequency - PAPER.x0[1]) / PAPER.x0[0]   # where v(0) turns
+    d = analysis.budget_equal_poles(v_limit, lo, hi)
+    assert np.isclose(gsmc.initial_control(PAPER, gsmc.equal_pole_gain(PAPER, d["w0_bar"])), v_limit, rtol=1e-9)
+    peak = eh.simulate("dob+gsmc", 2.0, params=d["params"]).max_abs(0, 2, signal="v")
+    assert np.isclose(peak, v_limit, rtol=1e-4) and d["w0"] < d["w0_bar"]
+    np.testing.assert_allclose(np.poly(gsmc.closed_loop_matrix(d["params"])), np.poly([-d["w0"]] * 3), rtol=1e-9)
+    with pytest.raises(ValueError, match="v_limit"):
+        analysis.budget_equal_poles(-1.0, lo, hi)
+
+
+def test_gain_families_on_one_design_each():
+    fam = analysis.gain_families([150.0], [0.1], [100.0])
+    (eq,), (paper,), (free,) = fam["three equal poles"], fam["LQR diag(q1, .01, .01)"], fam["LQR diag(q1, 0, 0)"]
+    assert np.isclose(eq["slowest"], 150.0, rtol=1e-3)            # (s + 150)^3
+    assert np.isclose(paper["k3"], PAPER.k[2], atol=5e-5)         # the paper's k is this LQR gain
+    assert np.isclose(free["rms"], eh.simulate("dob+gsmc", 2.0, k=gsmc.as_gain(gsmc.lqr_gain(PAPER, Q=(100.0, 0, 0))))
+                      .rms(0, 2), rtol=1e-9)
+    with pytest.raises(ValueError, match="q_free"):
+        analysis.gain_families([150.0], [0.1], [])
+
+
+def test_equal_pole_peaks_fast_poles_peak_at_the_kick():
+    out = analysis.equal_pole_peaks([240.0], after=0.05, t_final=0.2)
+    assert out["t_peak"][0] < 1e-3
+    direct = eh.simulate("dob+gsmc", 0.2, k=gsmc.as_gain(gsmc.equal_pole_gain(PAPER, 240.0)))
+    assert np.isclose(out["late_e"][0], direct.max_abs(0.05, 0.2), rtol=1e-12)
+    with pytest.raises(ValueError, match="after"):
+        analysis.equal_pole_peaks([240.0], after=1.0, t_final=0.2)
+
+
+def test_ranking_per_plant_by_hand():
+    order = ("pid", "pid+dob", "dob+gsmc")
+    res = SimpleNamespace(rms=np.array([[3.0, 3.0, 1.0, 3.0], [2.0, 4.0, 2.0, np.nan], [1.0, 1.0, 3.0, 1.0]]),
+                          index=order.index)
+    np.testing.assert_array_equal(mc.ranking_per_plant(res, order), [True, False, False, False])
+    np.testing.assert_array_equal(mc.ranking_per_plant(res, order[1:]), [True, True, False, False])
+    with pytest.raises(ValueError, match="at least two"):
+        mc.ranking_per_plant(res, ("pid",))
