@@ -28,7 +28,8 @@ __all__ = [
     "UNCERTAIN", "LOADS", "DEFAULT_SPREAD", "FRICTION_TO_ZERO_SPREAD", "OK", "UNSTABLE", "DIVERGED",
     "STATUS_NAMES", "draw_factors", "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult",
     "run_monte_carlo", "summary_table", "relative_spread", "parameter_sweeps", "small_gain_counts",
-    "bootstrap_se", "ranking_per_plant",
+    "bootstrap_se", "ranking_per_plant", "without_friction", "pid_dob_characteristic", "small_gain_peaks",
+    "tau_certification",
 ]
 
 #: The plant and load parameters that are uncertain (the controllers keep the nominal model).
@@ -364,3 +365,86 @@ def ranking_per_plant(result: MonteCarloResult, order=None) -> np.ndarray:
         raise ValueError(f"order must name at least two schemes, got {order!r}")
     rms = np.array([result.rms[result.index(s)] for s in order])
     return np.all(rms[:-1] > rms[1:], axis=0)
+
+
+# --------------------------------------------------------------------------- the robustness chapter's experiments
+def without_friction(n: int, seed: int, spread: dict | None = None, base: PaperParams = PAPER) -> dict:
+    """Does the DOB help the PID without friction? The robustness chapter's runs with M_f0 = 0.
+
+    On ``base`` without friction: ``rms`` (scheme → RMS e over 0-2 s of PID and
+    PID+DOB, deg) and ``pid_on_G_n`` (the PID alone on a plant equal to the
+    nominal model, Eq. (4)'s G_UY ≈ G_n).  Then ``n`` plants drawn with
+    :func:`draw_plants` (``seed``; the K_a, ω_h, ξ_h half-widths of ``spread``,
+    default :data:`FRICTION_TO_ZERO_SPREAD`; no friction): ``result``
+    (:class:`MonteCarloResult` of PID, PID+DOB), ``ratio`` (RMS of PID+DOB over
+    PID, per plant) and ``K_a`` (each plant's gain).
+    """
+    spread = FRICTION_TO_ZERO_SPREAD if spread is None else spread
+    missing = [k for k in ("K_a", "omega_h", "xi_h") if k not in spread]
+    if missing:
+        raise ValueError(f"spread must give the half-widths of K_a, omega_h and xi_h; missing {missing}")
+    p0 = base.replace(M_f0=0.0)
+    on_Gn = p0.replace(K_a=base.K_an, omega_h=base.omega_hn, xi_h=base.xi_hn)
+    rms = {s: simulate(s, params=p0).rms(0, 2) for s in ("pid", "pid+dob")}
+    plants = draw_plants(n, seed=seed, spread={k: spread[k] for k in ("K_a", "omega_h", "xi_h")}, base=p0)
+    res = run_monte_carlo(["pid", "pid+dob"], plants, progress=False)
+    return dict(rms=rms, pid_on_G_n=simulate("pid", params=on_Gn).rms(0, 2), result=res,
+                ratio=res.rms[1] / res.rms[0], K_a=np.array([p.K_a for p in plants]))
+
+
+def pid_dob_characteristic(params: PaperParams) -> dict:
+    """The three terms of χ = 1 + C G_p + QΔ at the rightmost eigenvalue of the PID+DOB loop.
+
+    The robustness chapter's theorem (small gain with the outer loop): the
+    eigenvalues of the closed loop (:func:`ehdob_core.closed_loop_system`) are the
+    zeros of χ, Δ = (G_p − G_n)/G_n, C = k_p + k_i/s + k_d s.  Returns
+    ``eigenvalue`` (the one of largest real part) and ``terms``
+    (1, C G_p, QΔ at it; G_p from :func:`ehdob_core.plant.plant_ss`, v → y with
+    the linear load torques folded in), whose sum vanishes there.
+    """
+    from .plant import plant_ss
+    from .simulate import closed_loop_system
+    ev = np.linalg.eigvals(closed_loop_system("pid+dob", params).A)
+    lam = ev[np.argmax(ev.real)]
+    s_ = complex(lam)
+    G_loaded = plant_ss(params)[0, 0]
+    Gp, Gn, Q = (complex(np.squeeze(G(s_))) for G in (G_loaded, nominal_plant_tf(params), q_filter(params.tau)))
+    C = params.k_p + params.k_i / s_ + params.k_d * s_
+    return dict(eigenvalue=lam, terms=(1.0, C * Gp, Q * (Gp - Gn) / Gn))
+
+
+def small_gain_peaks(params: PaperParams = PAPER) -> dict:
+    """Where the factors of ‖QΔ‖∞ peak: the model error Δ(jω) and the Q-filter of Eq. (7) (exercise 2 of chapter 07).
+
+    ``delta_max`` and ``w_delta``: max |G_p/G_n − 1| over ω on 20001 log points
+    of 10⁻¹…10⁴ rad/s, and where (rad/s); ``q_max`` and ``x_q_max``: max |Q(jx)|
+    of Eq. (7) with τ = 1 over 50001 points of x = ωτ in [0.01, 5], and where.
+    """
+    w = np.logspace(-1, 4, 20001)
+    Gp_w, Gn_w = (np.squeeze(G(1j * w)) for G in (actual_plant_tf(params), nominal_plant_tf(params)))
+    delta = np.abs(Gp_w / Gn_w - 1)
+    x = np.linspace(0.01, 5, 50001)
+    q = np.abs(np.squeeze(q_filter(1.0)(1j * x)))
+    return dict(delta_max=float(delta.max()), w_delta=float(w[np.argmax(delta)]), q_max=float(q.max()),
+                x_q_max=float(x[np.argmax(q)]))
+
+
+def tau_certification(taus, plants, scheme: str = "pid+dob", base: PaperParams = PAPER) -> dict:
+    """The outer small-gain test against the DOB's τ, on one plant and over a set (exercise 2 of chapter 07).
+
+    For each τ of ``taus``: ``paper`` (:func:`outer_small_gain` of ``base``),
+    ``worst`` (its largest value over ``plants``) and ``n_unstable`` (how many
+    of ``plants`` give an unstable loop, max Re λ ≥ 0 of
+    :func:`ehdob_core.closed_loop_system`); arrays in the order of ``taus``.
+    """
+    from .simulate import closed_loop_system
+    taus = np.asarray(taus, float).ravel()
+    if taus.size == 0 or not np.all(np.isfinite(taus) & (taus > 0)):
+        raise ValueError(f"taus must be a non-empty sequence of finite values > 0 s, got {taus!r}")
+    if len(plants) == 0:
+        raise ValueError("plants must contain at least one PaperParams")
+    paper = np.array([outer_small_gain(base.replace(tau=float(t_)), scheme) for t_ in taus])
+    worst = np.array([max(outer_small_gain(p.replace(tau=float(t_)), scheme) for p in plants) for t_ in taus])
+    n_unstable = np.array([sum(np.max(np.linalg.eigvals(closed_loop_system(scheme, p.replace(tau=float(t_))).A).real)
+                               >= 0 for p in plants) for t_ in taus])
+    return dict(paper=paper, worst=worst, n_unstable=n_unstable)
