@@ -94,10 +94,10 @@ def test_max_reading_change_by_hand():
 
 
 def test_initial_error_parts_add_up_to_eq18():
-    out = rp.initial_error_parts(2.0, 2001)
-    t = np.linspace(0, 2, 2001)
+    out = rp.initial_error_parts(2.0, 401)
+    t = np.linspace(0, 2, 401)
     Acl = gsmc.closed_loop_matrix(PAPER)
-    e_off = np.array([(scipy.linalg.expm(Acl * ti) @ [-PAPER.x0[0], 0, 0])[0] for ti in t[::50]])
+    e_off = np.array([(scipy.linalg.expm(Acl * ti) @ [-PAPER.x0[0], 0, 0])[0] for ti in t[::10]])
     assert np.isclose(out["peak_offset"], abs(PAPER.x0[0]))       # the offset decays from its initial value
     assert np.max(np.abs(e_off)) <= out["peak_offset"] + 1e-12
     # linear: the velocity part is the full response of Eq. (18) minus the offset's
@@ -175,3 +175,49 @@ def test_ranking_per_plant_by_hand():
     np.testing.assert_array_equal(mc.ranking_per_plant(res, order[1:]), [True, True, False, False])
     with pytest.raises(ValueError, match="at least two"):
         mc.ranking_per_plant(res, ("pid",))
+
+
+# --------------------------------------------------------------------------- chapter 7
+def test_without_friction_are_direct_runs():
+    out = mc.without_friction(2, seed=3)
+    p0 = PAPER.replace(M_f0=0.0)
+    assert np.isclose(out["rms"]["pid+dob"], eh.simulate("pid+dob", params=p0).rms(0, 2), rtol=1e-9)
+    assert np.isclose(out["pid_on_G_n"], eh.simulate("pid", params=p0.nominal_as_actual()).rms(0, 2), rtol=1e-9)
+    plant0 = out["result"].plants[0]
+    assert plant0.M_f0 == 0.0 and np.all(np.abs(out["K_a"] / PAPER.K_a - 1) <= 0.2)
+    direct = eh.simulate("pid+dob", params=plant0).rms(0, 2) / eh.simulate("pid", params=plant0).rms(0, 2)
+    assert np.isclose(out["ratio"][0], direct, rtol=1e-9)
+    with pytest.raises(ValueError, match="xi_h"):
+        mc.without_friction(2, seed=3, spread={"K_a": 0.2, "omega_h": 0.2})
+
+
+def test_pid_dob_characteristic_vanishes_at_the_unstable_eigenvalue():
+    p = PAPER.replace(omega_h=0.5 * PAPER.omega_h)                 # the chapter's unstable PID+DOB loop
+    out = mc.pid_dob_characteristic(p)
+    lam = out["eigenvalue"]
+    assert lam.real > 0 and np.isclose(lam.real, np.max(np.linalg.eigvals(eh.closed_loop_system("pid+dob", p).A).real))
+    terms = out["terms"]
+    assert terms[0] == 1.0 and abs(sum(terms)) < 1e-8 * sum(abs(t) for t in terms)     # χ(λ) = 0
+    C = p.k_p + p.k_i / lam + p.k_d * lam
+    assert np.isclose(terms[1] / C, complex(np.squeeze(eh.plant.plant_ss(p)[0, 0](complex(lam)))), rtol=1e-9)
+    assert mc.pid_dob_characteristic(PAPER)["eigenvalue"].real < 0      # the paper's plant: stable
+
+
+def test_small_gain_peaks_q_filter_closed_form_and_no_model_error():
+    out = mc.small_gain_peaks(PAPER)
+    assert np.isclose(out["q_max"], 16 * np.sqrt(5) / 25, rtol=1e-8) and abs(out["x_q_max"] - 0.5) < 1e-3
+    assert mc.small_gain_peaks(PAPER.nominal_as_actual())["delta_max"] < 1e-12      # G_p = G_n: Δ = 0
+    gain_only = mc.small_gain_peaks(PAPER.nominal_as_actual().replace(K_a=1.3 * PAPER.K_an))
+    assert np.isclose(gain_only["delta_max"], 0.3, rtol=1e-9)                       # Δ = K_a/K_an − 1, flat
+
+
+def test_tau_certification_on_one_stable_and_one_unstable_plant():
+    bad = PAPER.replace(omega_h=0.5 * PAPER.omega_h)
+    out = mc.tau_certification([PAPER.tau], [PAPER, bad])
+    assert np.isclose(out["paper"][0], mc.outer_small_gain(PAPER, "pid+dob"), rtol=1e-12)
+    assert out["worst"][0] >= out["paper"][0]
+    assert out["n_unstable"][0] == 1                    # ω_h halved: the chapter's unstable PID+DOB loop
+    with pytest.raises(ValueError, match="taus"):
+        mc.tau_certification([], [PAPER])
+    with pytest.raises(ValueError, match="plants"):
+        mc.tau_certification([PAPER.tau], [])
