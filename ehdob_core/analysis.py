@@ -43,7 +43,7 @@ __all__ = [
     "equal_poles_rms_gap", "equal_poles_beating", "TRACKING_MEASURES", "tracking_measures",
     "ranking_by_measure", "gain_comparison_table", "friction_break_even", "lqr_weight_for_peak_v",
     "accuracy_and_chattering", "boundary_layer_sweep", "differentiator_max_real_part", "noise_sweep",
-    "command_kicks", "budget_equal_poles", "gain_families", "equal_pole_peaks",
+    "command_kicks", "budget_equal_poles", "gain_families", "equal_pole_peaks", "lqr_budget_design",
 ]
 
 _RTOL = 4 * np.finfo(float).eps
@@ -516,3 +516,18 @@ def equal_pole_peaks(omega0s, after: float = 0.05, params: PaperParams = PAPER, 
     runs = [simulate("dob+gsmc", t_final, params=params, k=as_gain(equal_pole_gain(params, x))) for x in w]
     return dict(t_peak=np.array([r.t[np.argmax(np.abs(r.v))] for r in runs]),
                 late_e=np.array([r.max_abs(after, t_final) for r in runs]))
+
+
+def lqr_budget_design(v_limit: float, lo: float = 10.0, hi: float = 1e5, params: PaperParams = PAPER) -> dict:
+    """The LQR gain of Q = diag(q₁, 0, 0), R = 1 whose DOB+GSMC run meets a command budget (exercise of chapter 08).
+
+    ``q1`` (:func:`lqr_weight_for_peak_v` on [lo, hi]: peak |v| over 0-2 s = ``v_limit``),
+    ``k`` (:func:`ehdob_core.gsmc.lqr_gain`), ``metrics`` (:func:`gain_design_metrics`)
+    and ``poles`` (the eigenvalues of A_n − b_n k, Eq. (18)).
+    """
+    from .gsmc import closed_loop_matrix, lqr_gain
+    if not (np.isfinite(v_limit) and v_limit > 0):
+        raise ValueError(f"v_limit must be finite and > 0 V, got {v_limit!r}")
+    q1 = lqr_weight_for_peak_v(v_limit, lo, hi, Q_rest=(0, 0), params=params)
+    k = lqr_gain(params, Q=(q1, 0.0, 0.0))
+    return dict(q1=q1, k=k, metrics=gain_design_metrics(k, params), poles=np.linalg.eigvals(closed_loop_matrix(params, k)))

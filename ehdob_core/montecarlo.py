@@ -29,7 +29,7 @@ __all__ = [
     "STATUS_NAMES", "draw_factors", "draw_plants", "plant_factors", "outer_small_gain", "MonteCarloResult",
     "run_monte_carlo", "summary_table", "relative_spread", "parameter_sweeps", "small_gain_counts",
     "bootstrap_se", "ranking_per_plant", "without_friction", "pid_dob_characteristic", "small_gain_peaks",
-    "tau_certification",
+    "tau_certification", "failure_counts", "theorem_exceptions", "blowup_counts",
 ]
 
 #: The plant and load parameters that are uncertain (the controllers keep the nominal model).
@@ -448,3 +448,35 @@ def tau_certification(taus, plants, scheme: str = "pid+dob", base: PaperParams =
     n_unstable = np.array([sum(np.max(np.linalg.eigvals(closed_loop_system(scheme, p.replace(tau=float(t_))).A).real)
                                >= 0 for p in plants) for t_ in taus])
     return dict(paper=paper, worst=worst, n_unstable=n_unstable)
+
+
+def failure_counts(results, schemes) -> dict[str, int]:
+    """How many runs of each scheme did not complete (status ≠ OK), summed over several :class:`MonteCarloResult`."""
+    results = list(results)
+    return {s: int(sum(np.sum(r.status[r.index(s)] != OK) for r in results)) for s in schemes}
+
+
+def theorem_exceptions(result: MonteCarloResult, scheme: str, without: str) -> int:
+    """Plants that contradict the small gain with the outer loop: ``scheme`` failed although the loop without
+    the DOB (``without``, e.g. ``"pid"`` for ``"pid+dob"``) ran and :func:`outer_small_gain` < 1.
+
+    The robustness chapter's theorem says there are none.
+    """
+    i, j = result.index(scheme), result.index(without)
+    if not _schemes.get(scheme).has_dob or _schemes.get(without).has_dob:
+        raise ValueError(f"scheme must have a DOB and without must not, got {scheme!r} and {without!r}")
+    bad = result.status[i] != OK
+    return int(np.sum(bad & (result.small_gain_outer[i] < 1) & (result.status[j] == OK)))
+
+
+def blowup_counts(result: MonteCarloResult, factor: float, base: PaperParams = PAPER) -> dict[str, int]:
+    """Completed runs whose RMS error exceeds ``factor`` times that of the nominal plant, per scheme.
+
+    The nominal run is :func:`ehdob_core.simulate` of each scheme on ``base``
+    (t_final = the end of the result's window), its RMS e over the same window.
+    """
+    if not (np.isfinite(factor) and factor > 0):
+        raise ValueError(f"factor must be finite and > 0, got {factor!r}")
+    t0, t1 = result.window
+    nominal = {s: simulate(s, t1, params=base).rms(t0, t1) for s in result.schemes}
+    return {s: int(np.sum(result.rms[result.index(s)] > factor * nominal[s])) for s in result.schemes}

@@ -60,7 +60,7 @@ __all__ = [
     "load_readings", "load_readings_markdown", "window_span", "holds_word", "holds_where", "error_table_page",
     "variants_table_page", "lqr_table_page", "chattering_table_page", "actuator_peaks", "verdict_lines",
     "dob_help_rms", "surface_facts", "decomposition_sizes", "ideal_case", "max_reading_change",
-    "initial_error_parts", "step_halving",
+    "initial_error_parts", "step_halving", "sampling_facts",
 ]
 
 #: The three schemes the paper compares (Sec. 4, Figure 3), in its ranking order (from the registry).
@@ -1329,3 +1329,18 @@ def step_halving(t_final: float = 2.0, window=(1.0, 2.0)) -> dict:
     chat = {"eq": ("eq", cached_run("dob+gsmc", t_final, switch="eq")), "h": ("h", r_h),
             "h/2": ("h/2", cached_run("dob+gsmc", t_final, h=r_h.h / 2))}
     return {r["key"]: r for r in chattering_rows(chat, window)}
+
+
+def sampling_facts(*Ts: float, scheme: str = "dob+gsmc") -> dict:
+    """The digital loop at the sample times ``Ts`` (the chapter's Fig. 4 section; its Ts and a slower one).
+
+    ``Ts_crit`` (:func:`critical_sample_time`), then per sample time, in the
+    order given: ``rho`` (the spectral radius, max |z| of :func:`sampled_poles`)
+    and ``z_fast`` (the pole of smallest real part: the fast pole of Eq. (18),
+    near −1 when Ts approaches Ts_crit).
+    """
+    if not Ts or not all(np.isfinite(T) and T > 0 for T in Ts):
+        raise ValueError(f"Ts must be one or more sample times, finite and > 0 s, got {Ts!r}")
+    poles = [sampled_poles(scheme, T) for T in Ts]
+    return dict(Ts_crit=critical_sample_time(scheme), rho=[float(np.max(np.abs(z))) for z in poles],
+                z_fast=[z[np.argmin(z.real)] for z in poles])

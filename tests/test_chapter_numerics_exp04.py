@@ -221,3 +221,53 @@ def test_tau_certification_on_one_stable_and_one_unstable_plant():
         mc.tau_certification([], [PAPER])
     with pytest.raises(ValueError, match="plants"):
         mc.tau_certification([PAPER.tau], [])
+
+
+def _hand_result(status, small_gain_outer, rms=None):
+    schemes = ("pid", "pid+dob")
+    return SimpleNamespace(schemes=schemes, index=schemes.index, status=np.array(status),
+                           small_gain_outer=np.array(small_gain_outer, float), window=(0.0, 0.2),
+                           rms=np.array(rms if rms is not None else np.ones_like(status), float))
+
+
+def test_failure_counts_and_theorem_exceptions_by_hand():
+    a = _hand_result([[mc.OK, mc.OK, mc.UNSTABLE], [mc.UNSTABLE, mc.DIVERGED, mc.OK]],
+                     [[np.nan] * 3, [1.5, 0.5, 0.2]])
+    b = _hand_result([[mc.OK, mc.OK, mc.OK], [mc.OK, mc.UNSTABLE, mc.OK]], [[np.nan] * 3, [0.1, 0.9, 0.2]])
+    assert mc.failure_counts([a, b], ("pid", "pid+dob")) == {"pid": 1, "pid+dob": 3}
+    assert mc.theorem_exceptions(a, "pid+dob", "pid") == 1          # plant 1: failed with the test passed, PID ok
+    assert mc.theorem_exceptions(b, "pid+dob", "pid") == 1
+    with pytest.raises(ValueError, match="must have a DOB"):
+        mc.theorem_exceptions(a, "pid", "pid+dob")
+
+
+def test_blowup_counts_against_the_nominal_runs():
+    nominal = {s: eh.simulate(s, 0.2).rms(0, 0.2) for s in ("pid", "pid+dob")}
+    res = _hand_result([[mc.OK] * 3] * 2, [[np.nan] * 3, [0.1] * 3],
+                       rms=[[1.0 * nominal["pid"], 5.5 * nominal["pid"], 6 * nominal["pid"]],
+                            [0.5 * nominal["pid+dob"], np.nan, 4.9 * nominal["pid+dob"]]])
+    assert mc.blowup_counts(res, 5) == {"pid": 2, "pid+dob": 0}
+    with pytest.raises(ValueError, match="factor"):
+        mc.blowup_counts(res, 0.0)
+
+
+def test_lqr_budget_design_meets_the_budget():
+    d = analysis.lqr_budget_design(11.0, 10.0, 1e5)
+    k = gsmc.lqr_gain(PAPER, Q=(d["q1"], 0.0, 0.0))
+    peak = eh.simulate("dob+gsmc", 2.0, k=gsmc.as_gain(k)).max_abs(0, 2, signal="v")
+    assert np.isclose(peak, 11.0, rtol=1e-3) and np.allclose(d["k"], k)
+    assert np.isclose(d["metrics"]["slowest"], np.min(np.abs(d["poles"].real)), rtol=1e-12)
+    np.testing.assert_allclose(np.sort_complex(d["poles"]),
+                               np.sort_complex(np.roots(np.poly(gsmc.closed_loop_matrix(PAPER, k)))), rtol=1e-6)
+    with pytest.raises(ValueError, match="v_limit"):
+        analysis.lqr_budget_design(np.inf)
+
+
+def test_sampling_facts_faster_sampling_moves_the_fast_pole_towards_the_origin():
+    f = rp.sampling_facts(5e-5, 1e-4)
+    assert 1e-4 < f["Ts_crit"] and all(r < 1 for r in f["rho"])
+    z_fast = f["z_fast"]
+    assert -1 < z_fast[1].real < z_fast[0].real               # nearer −1 at the slower rate (the near-critical pole)
+    assert np.isclose(f["rho"][0], eh.sampled_spectral_radius("dob+gsmc", 5e-5), rtol=1e-9)
+    with pytest.raises(ValueError, match="sample times"):
+        rp.sampling_facts()
