@@ -1173,9 +1173,13 @@ def _check_window(window, name: str = "window") -> tuple:
 
 
 def _check_t_final(t_final) -> float:
-    if not (isinstance(t_final, (int, float)) and np.isfinite(t_final) and t_final > 0):
+    try:
+        t = float(t_final)
+    except (TypeError, ValueError):
+        t = float("nan")
+    if not (np.isfinite(t) and t > 0):
         raise ValueError(f"t_final must be finite and > 0 s, got {t_final!r}")
-    return float(t_final)
+    return t
 
 
 def actuator_peaks(runs: Mapping[str, SimResult], window=(8.0, 10.0)) -> dict:

@@ -271,3 +271,10 @@ def test_sampling_facts_faster_sampling_moves_the_fast_pole_towards_the_origin()
     assert np.isclose(f["rho"][0], eh.sampled_spectral_radius("dob+gsmc", 5e-5), rtol=1e-9)
     with pytest.raises(ValueError, match="sample times"):
         rp.sampling_facts()
+
+
+def test_t_final_accepts_numpy_numbers_and_refuses_text():
+    assert rp.initial_error_parts(np.int64(2), 3)["peak_offset"] == abs(PAPER.x0[0])
+    for bad in (None, np.nan, 0.0):
+        with pytest.raises(ValueError, match="t_final"):
+            rp.initial_error_parts(bad)
