@@ -28,6 +28,7 @@ import control as ct
 
 from .blas import single_threaded
 from .discretise import exact_discretisation
+from .errors import check_window
 from .gsmc import equal_pole_gain
 from .measurement import DEFAULT_OBSERVER_POLES
 from .model import SIGMA_STATE, closed_loop_poles, closed_loop_system, controller_system, stability_matrix
@@ -1040,16 +1041,6 @@ def switching_gain_sweep(qs, phis, scheme: str = "dob+gsmc", params: PaperParams
 
 
 # --------------------------------------------------------------------------- the better-gains chapter's experiments (chapter 08)
-def _check_window(window) -> tuple[float, float]:
-    try:
-        t0, t1 = (float(x) for x in window)
-    except (TypeError, ValueError):
-        raise ValueError(f"window must be a pair (t0, t1) in s, got {window!r}") from None
-    if not (np.isfinite(t0) and np.isfinite(t1) and 0 <= t0 < t1):
-        raise ValueError(f"window must satisfy 0 ≤ t0 < t1 (finite, s), got {window!r}")
-    return t0, t1
-
-
 def command_kicks(runs, params: PaperParams = PAPER, window=(0.0, 2.0)) -> dict:
     """The actuator budget of the better-gains chapter: the PID's peak command and both kicks v(0).
 
@@ -1066,7 +1057,7 @@ def command_kicks(runs, params: PaperParams = PAPER, window=(0.0, 2.0)) -> dict:
     missing = [s for s in ("pid", "dob+gsmc") if s not in runs]
     if missing:
         raise ValueError(f"runs must contain 'pid' and 'dob+gsmc'; missing {missing}")
-    t0, t1 = _check_window(window)
+    t0, t1 = check_window(window)
     r_pid, r_g = runs["pid"], runs["dob+gsmc"]
     x_e0 = initial_error(params)
     return dict(V=r_pid.max_abs(t0, t1, signal="v"), t_peak=float(r_pid.t[np.argmax(np.abs(r_pid.v))]),

@@ -40,6 +40,7 @@ from matplotlib.figure import Figure
 from . import gsmc as _gsmc
 from . import schemes as _schemes
 from .cache import register
+from .errors import check_window
 from .params import PAPER, PaperParams
 from .plotting import SCHEME_LABELS, decimate_minmax
 from .reference import SineReference
@@ -183,17 +184,7 @@ def default_windows(t_final: float) -> tuple:
 
 
 def _check_windows(windows, t_end=None):
-    out = []
-    for w in windows:
-        try:
-            t0, t1 = (float(x) for x in w)
-        except (TypeError, ValueError):
-            raise ValueError(f"windows must be pairs (t0, t1) in s, got {w!r}") from None
-        if not (np.isfinite(t0) and np.isfinite(t1) and 0 <= t0 < t1):
-            raise ValueError(f"window must satisfy 0 ≤ t0 < t1 (finite, s), got ({t0}, {t1})")
-        if t_end is not None and t1 > t_end + 1e-9:
-            raise ValueError(f"window ({t0:g}, {t1:g}) s ends after the simulated span (t_final = {t_end:g} s)")
-        out.append((t0, t1))
+    out = [check_window(w, "a window", t_end) for w in windows]
     if not out:
         raise ValueError("windows must contain at least one (t0, t1) pair")
     return tuple(out)
@@ -1164,14 +1155,6 @@ def chattering_table_page(rows: list[dict], h: float, Ts: float):
 # ---------------------------------------------------------------------------
 # the chapter's experiments (notebooks/04-simulation-comparison): one call per computing cell
 # ---------------------------------------------------------------------------
-def _check_window(window, name: str = "window") -> tuple:
-    try:
-        (t0, t1), = _check_windows([window])
-    except ValueError as exc:
-        raise ValueError(f"{name}: {exc}") from None
-    return t0, t1
-
-
 def _check_t_final(t_final) -> float:
     try:
         t = float(t_final)
@@ -1190,7 +1173,7 @@ def actuator_peaks(runs: Mapping[str, SimResult], window=(8.0, 10.0)) -> dict:
     Eq. (19).  For a GSMC the peak is the kick u(0) of Eq. (10)
     (:func:`ehdob_core.gsmc.initial_control`).
     """
-    t0, t1 = _check_window(window)
+    t0, t1 = check_window(window)
     return {sc: dict(peak=r.max_abs(signal="v"), t_peak=float(r.t[np.argmax(np.abs(r.v))]),
                      steady=r.max_abs(t0, t1, signal="v")) for sc, r in runs.items()}
 
@@ -1219,7 +1202,7 @@ def dob_help_rms(t_final: float = 10.0, window=(8.0, 10.0)) -> dict:
     Runs through :func:`cached_run`.
     """
     t_final = _check_t_final(t_final)
-    t0, t1 = _check_window(window)
+    t0, t1 = check_window(window)
     out = {load: {s: cached_run(s, t_final, load=load).rms(t0, t1) for s in ("pid", "pid+dob")}
            for load in ("none", "friction")}
     out["pid on G_n"] = cached_run("pid", t_final, load="none", params=PAPER.nominal_as_actual()).rms(t0, t1)
@@ -1275,7 +1258,7 @@ def ideal_case(t_final: float = 10.0, window=(8.0, 10.0), early: float = 0.5) ->
     ``window`` and over [0, ``early``]) and ``dhat_peak`` (max |d̂| over [0, ``early``], V).
     """
     t_final = _check_t_final(t_final)
-    t0, t1 = _check_window(window)
+    t0, t1 = check_window(window)
     if not (np.isfinite(early) and early > 0):
         raise ValueError(f"early must be finite and > 0 s, got {early!r}")
     Pn, x0m = PAPER.nominal_as_actual(), matched_x0(PAPER)
