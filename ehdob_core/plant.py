@@ -19,6 +19,8 @@ the simulation itself runs in degrees.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import control as ct
 
@@ -28,6 +30,8 @@ __all__ = [
     "LOAD_MODELS", "LOAD_SIGNS", "plant_tf", "plant_ss", "actual_plant_tf", "nominal_plant_tf",
     "companion_matrices", "load_torques", "equivalent_disturbance", "load_coefficients", "velocity_tf",
     "model_error", "model_error_by_parameter",
+    "velocity_resonance_peak", "step_responses", "model_error_peak", "ReferenceLoads", "loads_along_reference",
+    "InertiaDoubleCount", "inertia_double_count", "block_disturbance",
 ]
 
 DEG2RAD = np.pi / 180.0
@@ -227,3 +231,213 @@ def model_error_by_parameter(omega, params: PaperParams = PAPER, names=("K_a", "
         raise ValueError(f"names must be a non-empty selection of {allowed}, got {tuple(names)!r}")
     base = params.nominal_as_actual()
     return {n: np.abs(model_error(omega, base.replace(**{n: getattr(params, n)}))) for n in names}
+
+
+def velocity_resonance_peak(params: PaperParams = PAPER, n: int = 300001) -> float:
+    """Peak of |sG_p(jω)|/K_a, the resonance of the speed channel of Eq. (1), found on a grid.
+
+    Chapter 1 compares it with the closed form 1/(2ξ_h√(1 − ξ_h²)) of a
+    second-order system (valid for ξ_h < 1/√2).  The grid is ``n`` points,
+    linear in ω from 1 rad/s to 3ω_h.
+
+    Parameters
+    ----------
+    params : PaperParams
+        The actual plant (K_a, ω_h, ξ_h).
+    n : int
+        Number of grid points, ≥ 2.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise ValueError(f"n must be an integer ≥ 2 (grid points), got {n!r}")
+    _, omega, xi = params.plant
+    x = np.linspace(1, 3 * omega, n) / omega
+    return float(np.max(1 / np.abs(1 - x**2 + 2j * xi * x)))
+
+
+def step_responses(t, params: PaperParams = PAPER) -> dict:
+    """Unit-step responses of the actual plant and the nominal model, angle and speed (Chapter 1, Fig. 1.2).
+
+    Parameters
+    ----------
+    t : array_like
+        Increasing time grid from 0, s.
+    params : PaperParams
+        The actual plant (K_a, ω_h, ξ_h) and the nominal model (K_an, ω_hn, ξ_hn) of Eqs. (1) and (6).
+
+    Returns
+    -------
+    dict
+        ``y_p, y_n`` (deg per V: G_p and G_n, ramps of slope K) and ``v_p, v_n``
+        (deg/s per V: :func:`velocity_tf`, settling at the velocity gain).
+    """
+    t = np.asarray(t, float)
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise ValueError("t must be a 1-D increasing grid of finite times (s), at least 2 points")
+    step = lambda G: np.asarray(ct.step_response(G, t).outputs)          # noqa: E731
+    return dict(y_p=step(actual_plant_tf(params)), y_n=step(nominal_plant_tf(params)),
+                v_p=step(velocity_tf(*params.plant)), v_n=step(velocity_tf(*params.nominal)))
+
+
+def model_error_peak(omega, params: PaperParams = PAPER) -> tuple[np.ndarray, float, float]:
+    """Δ(jω) of :func:`model_error` on a grid, and where its magnitude peaks (Chapter 1, Fig. 1.3).
+
+    Returns
+    -------
+    (Delta, w_peak, Delta_peak) : tuple
+        Δ(jω) (complex) on ``omega``, the grid frequency of max |Δ| (rad/s)
+        and that maximum (1).
+    """
+    Delta = model_error(omega, params)
+    i = int(np.argmax(np.abs(Delta)))
+    return Delta, float(np.asarray(omega, float)[i]), float(np.abs(Delta[i]))
+
+
+@dataclass(frozen=True)
+class ReferenceLoads:
+    """The load torques of Eq. (2) along the reference of Sec. 4, as :func:`loads_along_reference` returns them.
+
+    Attributes
+    ----------
+    t, yd, yd1, yd2, yd3 : numpy.ndarray
+        Time (s) and y_d with its three derivatives (deg, deg/s, ...).
+    torques : dict
+        :func:`load_torques` on (y_d, ẏ_d, ÿ_d): ``T_J, T_f, T_d, T_p, T_L`` (N·m).
+    d : numpy.ndarray
+        :func:`equivalent_disturbance` along y_d (V).
+    amplitudes : dict
+        max |T| of ``T_J, T_f, T_d, T_p`` (N·m).
+    u_ff : numpy.ndarray
+        The nominal feed-forward f ẋ_d of Eq. (10), the control the motion itself needs (V).
+    """
+
+    t: np.ndarray
+    yd: np.ndarray
+    yd1: np.ndarray
+    yd2: np.ndarray
+    yd3: np.ndarray
+    torques: dict
+    d: np.ndarray
+    amplitudes: dict
+    u_ff: np.ndarray
+    K_t: float
+
+    @property
+    def u_ff_amp(self) -> float:
+        """max |u_ff| (V)."""
+        return float(np.max(np.abs(self.u_ff)))
+
+    @property
+    def others(self) -> float:
+        """The largest amplitude of the torques other than friction, T_J, T_d and T_p (N·m)."""
+        return max(self.amplitudes["T_J"], self.amplitudes["T_d"], self.amplitudes["T_p"])
+
+    @property
+    def lines(self) -> tuple[str, ...]:
+        """The printed summary: each amplitude in N·m and at the plant input (V), then max |u_ff|."""
+        a = self.amplitudes
+        return (*(f"max |{k}| = {a[k]:.3e} N·m -> {a[k] / self.K_t:.3e} V at the input" for k in a),
+                f"control the motion needs (nominal model): max |u_ff| = {self.u_ff_amp:.3f} V")
+
+
+def loads_along_reference(params: PaperParams = PAPER, n: int = 4001) -> ReferenceLoads:
+    """The four torques of Eq. (2) over one period of the reference, as if the plant tracked perfectly.
+
+    Chapter 1, "The load torques of Eq. (2) over one reference period"
+    (Fig. 1.4): y_d = A sin 2πft of Sec. 4 on ``n`` points of [0, 1/f],
+    the torques (angles in radians inside, :func:`load_torques`), the
+    equivalent input disturbance d = −T_L/K_t and the feed-forward
+    u_ff = f ẋ_d of Eq. (10) (:func:`ehdob_core.gsmc.feedforward_gain`).
+
+    Parameters
+    ----------
+    params : PaperParams
+        Reference (A, f), load coefficients (J, M_f0, K_d, K_p, K_t) and the nominal model.
+    n : int
+        Number of time points, ≥ 2.
+    """
+    from .gsmc import feedforward_gain
+    from .reference import SineReference
+
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise ValueError(f"n must be an integer ≥ 2 (time points), got {n!r}")
+    t = np.linspace(0, 1 / params.frequency, n)
+    yd, yd1, yd2, yd3 = SineReference(params.amplitude, params.frequency)(t)
+    TQ = load_torques(yd, yd1, yd2, params)
+    amp = {k: float(np.max(np.abs(TQ[k]))) for k in ("T_J", "T_f", "T_d", "T_p")}
+    return ReferenceLoads(t=t, yd=yd, yd1=yd1, yd2=yd2, yd3=yd3, torques=TQ,
+                          d=equivalent_disturbance(yd, yd1, yd2, params), amplitudes=amp,
+                          u_ff=feedforward_gain(params) @ np.vstack([yd1, yd2, yd3]), K_t=params.K_t)
+
+
+@dataclass(frozen=True)
+class InertiaDoubleCount:
+    """What the inertia torque T_J = Jÿ of Eq. (2) does when ω_h already holds the shaft inertia J_t.
+
+    Attributes
+    ----------
+    J_t : float
+        The shaft inertia the book's K_t implies, J_t = 2ξ_hK_t/(K_aω_h), K_a in rad/(s·V) (kg·m²).
+    J_ratio : float
+        J/J_t.
+    omega_shift : float
+        Physical model (J added to J_t): the relative drop 1 − (1 + J/J_t)^(−1/2) of ω_h.
+    omega_book, zeta_book : float
+        Book's model (d = −Jÿ/K_t, the only load): natural frequency (rad/s) and
+        damping ratio of the plant's quadratic, from :func:`plant_ss`.
+    """
+
+    J_t: float
+    J_ratio: float
+    omega_shift: float
+    omega_book: float
+    zeta_book: float
+    xi_h: float
+
+    @property
+    def lines(self) -> tuple[str, str, str]:
+        """The printed summary (J_t and J/J_t, the physical shift of ω_h, the book's ξ_h)."""
+        return (f"J_t = {self.J_t:.4f} kg·m², J/J_t = {self.J_ratio:.2e}",
+                f"physical model: omega_h -{100 * self.omega_shift:.2f} %",
+                f"book's model:   xi_h {self.xi_h:g} -> {self.zeta_book:.4f}")
+
+
+def inertia_double_count(params: PaperParams = PAPER) -> InertiaDoubleCount:
+    """The inertia torque of Eq. (2) counted twice: its effect in the physical and in the book's model.
+
+    Chapter 1, "The inertia torque counts inertia twice": ω_h² = 4β_eD_m²/(V_tJ_t)
+    already contains the shaft inertia J_t; the torque balance ties it to the
+    book's K_t by J_t = 2ξ_hK_t/(K_aω_h) (K_a in rad/(s·V)).  Physically a
+    load inertia J replaces J_t by J_t + J; in the book's model (d = −T_L/K_t,
+    lead dropped) T_J adds K_aJ/K_t to the s² coefficient of Eq. (1)
+    (read here from the characteristic polynomial of :func:`plant_ss` with
+    K_d = K_p = 0 and Coulomb friction as an exogenous input).
+    """
+    J_t = 2 * params.xi_h * params.K_t / (DEG2RAD * params.K_a * params.omega_h)
+    J_ratio = params.J / J_t
+    cp = np.poly(plant_ss(params.replace(K_d=0.0, K_p=0.0), load="paper").A)
+    omega_book = float(np.sqrt(cp[2]))
+    return InertiaDoubleCount(J_t=float(J_t), J_ratio=float(J_ratio), omega_shift=float(1 - 1 / np.sqrt(1 + J_ratio)),
+                              omega_book=omega_book, zeta_book=float(cp[1] / (2 * omega_book)), xi_h=params.xi_h)
+
+
+def block_disturbance(x, params: PaperParams = PAPER, load: str = "paper") -> np.ndarray:
+    """The ``d`` output of :func:`plant_ss` for plant states x = [y, ẏ, ÿ] (deg, ...), with fric = sgn(ẏ).
+
+    What the simulator's plant block adds at the input; Chapter 1 checks it
+    against :func:`equivalent_disturbance` (d = −T_L/K_t).
+
+    Parameters
+    ----------
+    x : array_like, shape (3,) or (N, 3)
+        Plant states, deg, deg/s, deg/s².
+    params : PaperParams
+        Load coefficients and K_t.
+    load : str
+        Load model (:data:`LOAD_MODELS`).
+    """
+    x = np.asarray(x, float)
+    if x.shape[-1:] != (3,) or x.ndim > 2 or not np.all(np.isfinite(x)):
+        raise ValueError(f"x must be finite plant states of shape (3,) or (N, 3), got shape {x.shape}")
+    P = plant_ss(params, load=load)
+    fric = np.sign(x[..., 1])
+    return x @ P.C[3] + P.D[3, 1] * fric
