@@ -13,6 +13,7 @@ this way (G_n⁻¹ has relative degree −3).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from math import comb
 
 import numpy as np
@@ -28,6 +29,8 @@ __all__ = [
     "check_q_properness", "loop_transfer_functions", "G_UY", "G_DY", "dob_ss", "dob_rest_state",
     "dob_steady_motion_state", "small_gain_margin", "tau_robust_range", "friction_residual",
     "inner_loop_poles", "friction_spikes", "disturbance_gains", "tau_stability_scan",
+    "power_residuals", "q_peak", "InnerLoopScan", "inner_loop_scan", "disturbance_amplification",
+    "omega_h_stability_scan",
 ]
 
 
@@ -379,3 +382,158 @@ def tau_stability_scan(params: PaperParams = PAPER, taus=None) -> tuple[np.ndarr
     fails = taus[tau_robust_range(params, taus)[1] >= 1]
     unstable = np.array([t_ for t_ in taus if inner_loop_poles(params.replace(tau=float(t_)))[0].real.max() > 0])
     return fails, unstable
+
+
+def power_residuals(tau: float, t, powers=(1, 2)) -> dict:
+    """What the DOB leaves of a disturbance d = t^p: d̃ = (1 − Q) t^p by :func:`control.forced_response`.
+
+    Chapter 2 checks the final values of Sec. "What the observer leaves":
+    0 for a ramp (1 − Q has a double zero at s = 0), 12τ² for a parabola.
+
+    Parameters
+    ----------
+    tau : float
+        Time constant of Eq. (7), s, > 0.
+    t : array_like
+        Increasing time grid from 0, s.
+    powers : sequence of int
+        Exponents p ≥ 0.
+
+    Returns
+    -------
+    dict
+        ``{p: d̃(t)}``, from rest at t = 0.
+    """
+    _check_tau(tau)
+    t = np.asarray(t, float)
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise ValueError("t must be a 1-D increasing grid of finite times (s), at least 2 points")
+    bad = [p for p in powers if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 0]
+    if bad or not len(powers):
+        raise ValueError(f"powers must be a non-empty sequence of integers ≥ 0, got {tuple(powers)!r}")
+    omQ = 1 - q_filter(tau)
+    return {int(p): np.asarray(ct.forced_response(omQ, t, t**p).outputs) for p in powers}
+
+
+def q_peak(order: int = 4, rel_degree: int = 3, x=None) -> tuple[float, float]:
+    """‖Q‖∞ of a binomial Q-filter and where it peaks, as a function of x = τω (the same for every τ).
+
+    Chapter 2's argument for the small-gain test (Sec. "Robust stability"):
+    |Q(jω)| depends on τω only, so ‖QΔ‖∞ ≤ ‖Q‖∞‖Δ‖∞ for every τ.  Eq. (7) is
+    ``order=4, rel_degree=3`` (:func:`binomial_q_filter`).
+
+    Parameters
+    ----------
+    order, rel_degree : int
+        The filter's denominator degree and relative degree.
+    x : array_like, optional
+        The grid of τω (default 10⁻³…10³, 60001 points, logarithmic), > 0.
+
+    Returns
+    -------
+    (Q_inf, x_pk) : tuple of float
+        max |Q(jx/τ)| over the grid, and the x where it is reached.
+    """
+    x = np.logspace(-3, 3, 60001) if x is None else np.asarray(x, float)
+    if x.ndim != 1 or x.size == 0 or not np.all(np.isfinite(x)) or np.any(x <= 0):
+        raise ValueError("x must be a non-empty 1-D grid of finite values tau*omega > 0")
+    mag = np.abs(np.squeeze(binomial_q_filter(1.0, order, rel_degree)(1j * x)))
+    i = int(np.argmax(mag))
+    return float(mag[i]), float(x[i])
+
+
+@dataclass(frozen=True)
+class InnerLoopScan:
+    """The DOB's inner loop over a grid of τ, as :func:`inner_loop_scan` returns it.
+
+    Attributes
+    ----------
+    taus : numpy.ndarray
+        The grid, s.
+    slowest : numpy.ndarray
+        Per τ, the largest real part of the loop's poles other than the integrator (1/s).
+    root_gap : numpy.ndarray
+        Per τ, the largest distance of a root of num(1 + QΔ) to the nearest pole, relative to the root.
+    """
+
+    taus: np.ndarray
+    slowest: np.ndarray
+    root_gap: np.ndarray
+
+
+def inner_loop_scan(params: PaperParams = PAPER, taus=None) -> InnerLoopScan:
+    """:func:`inner_loop_poles` over a grid of τ (Chapter 2, Fig. 2.5's slowest pole).
+
+    Parameters
+    ----------
+    params : PaperParams
+        Plant and nominal model (τ is replaced by each grid value).
+    taus : sequence of float, optional
+        The grid, s (default 10⁻⁴…10⁻¹ s, 61 points, as :func:`tau_robust_range`).
+    """
+    taus = np.logspace(-4, -1, 61) if taus is None else _check_taus(taus)
+    slowest, gap = [], []
+    for tau_ in taus:
+        rest, roots = inner_loop_poles(params.replace(tau=float(tau_)))
+        slowest.append(rest.real.max())
+        gap.append(max(np.min(np.abs(rest - r_)) / abs(r_) for r_ in roots))
+    return InnerLoopScan(taus=taus, slowest=np.array(slowest), root_gap=np.array(gap))
+
+
+def disturbance_amplification(omega, params: PaperParams = PAPER) -> dict:
+    """|G_DY/G_p| and |1 − Q| on a frequency grid: where the observer amplifies the disturbance.
+
+    G_DY/G_p is the loop's disturbance response relative to the bare plant
+    (Eq. (5) over Eq. (1)); it exceeds 1 where |1 − Q| does, above the filter band.
+
+    Parameters
+    ----------
+    omega : array_like
+        Frequencies, rad/s, finite and > 0.
+    params : PaperParams
+        Plant, nominal model and τ.
+
+    Returns
+    -------
+    dict
+        ``ratio`` (|G_DY/G_p|) and ``one_minus_Q`` (|1 − Q|) on ``omega``.
+    """
+    w = np.asarray(omega, float)
+    if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError("omega must be a non-empty 1-D array of finite frequencies > 0 (rad/s)")
+    jw = 1j * w
+    _, gdy = loop_transfer_functions(params=params)
+    ratio = np.abs(np.squeeze(gdy(jw)) / np.squeeze(actual_plant_tf(params)(jw)))
+    one_minus_Q = np.abs(1 - np.squeeze(q_filter(params.tau)(jw)))
+    return dict(ratio=np.reshape(ratio, w.shape), one_minus_Q=np.reshape(one_minus_Q, w.shape))
+
+
+def omega_h_stability_scan(omegas, taus=None, params: PaperParams = PAPER) -> dict:
+    """:func:`tau_stability_scan` for several actual ω_h (Chapter 2, exercise ex-02-2).
+
+    Parameters
+    ----------
+    omegas : sequence of float
+        Natural frequencies ω_h of the actual plant, rad/s, > 0.
+    taus : sequence of float, optional
+        The τ grid, s (default as :func:`tau_stability_scan`).
+    params : PaperParams
+        The plant (its ω_h replaced) with the paper's τ for ``paper_unstable``.
+
+    Returns
+    -------
+    dict
+        ``{omega_h: dict(fails, unstable, paper_unstable)}``: the τ failing the
+        small-gain test, the τ whose inner loop is unstable, and whether the
+        inner loop is unstable at ``params.tau``.
+    """
+    omegas = np.atleast_1d(np.asarray(omegas, float))
+    if omegas.ndim != 1 or omegas.size == 0 or not np.all(np.isfinite(omegas)) or np.any(omegas <= 0):
+        raise ValueError(f"omegas must be a non-empty 1-D sequence of finite frequencies > 0 (rad/s), got {omegas!r}")
+    out = {}
+    for wh in omegas:
+        p_ = params.replace(omega_h=float(wh))
+        fails, unstable = tau_stability_scan(p_, taus)
+        paper_unstable = bool(inner_loop_poles(p_)[0].real.max() > 0)
+        out[float(wh)] = dict(fails=fails, unstable=unstable, paper_unstable=paper_unstable)
+    return out

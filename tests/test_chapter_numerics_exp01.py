@@ -75,3 +75,67 @@ def test_block_disturbance_is_minus_T_L_over_K_t():
     assert np.isclose(plant.block_disturbance([0.0, 1.0, 0.0], PAPER, load="friction"), -PAPER.M_f0 / PAPER.K_t)
     with pytest.raises(ValueError, match="x must be"):
         plant.block_disturbance([1.0, 2.0])
+
+
+# --------------------------------------------------------------------------- chapter 2
+import scipy.optimize  # noqa: E402
+
+from ehdob_core import dob  # noqa: E402
+
+
+def test_power_residuals_final_values_are_those_of_the_final_value_theorem():
+    tau = 0.02
+    t = np.linspace(0, 0.6, 6001)
+    r = dob.power_residuals(tau, t, (0, 1, 2))
+    assert abs(r[0][-1]) < 1e-8 and abs(r[1][-1]) < 1e-8          # 1 - Q(0) = 0, double zero at s = 0
+    assert np.isclose(r[2][-1], 12 * tau**2, rtol=1e-4)           # lim s (1 - Q) 2/s^3 = 12 tau^2
+    assert np.isclose(r[0][1], 1.0, atol=0.05)                    # a unit step passes at first (1 - Q(inf) = 1)
+    with pytest.raises(ValueError, match="powers must be"):
+        dob.power_residuals(tau, t, (-1,))
+    with pytest.raises(ValueError, match="tau must be"):
+        dob.power_residuals(0.0, t)
+
+
+def test_q_peak_is_the_maximum_of_the_closed_form_magnitude():
+    mag = lambda x: np.sqrt(1 + 16 * x**2) / (1 + x**2)**2        # |Q(jx)| of Eq. (7) at tau = 1
+    opt = scipy.optimize.minimize_scalar(lambda x: -mag(x), bounds=(0.01, 2), method="bounded",
+                                         options=dict(xatol=1e-10))
+    Q_inf, x_pk = dob.q_peak()
+    assert np.isclose(Q_inf, mag(opt.x), rtol=1e-9) and np.isclose(x_pk, opt.x, rtol=1e-3)
+    assert dob.q_peak(1, 1) == pytest.approx((1.0, 1e-3), rel=1e-6)   # 1/(s + 1): peak 1 at the lowest x
+    with pytest.raises(ValueError, match="x must be"):
+        dob.q_peak(x=[0.0, 1.0])
+
+
+def test_inner_loop_scan_without_model_error_and_against_one_direct_call():
+    p = PAPER.nominal_as_actual()                     # Delta = 0: poles of Q (-1/tau) and of the plant's quadratic
+    for tau in (0.002, 0.01):
+        assert np.isclose(dob.inner_loop_scan(p, [tau]).slowest[0], max(-1 / tau, -p.xi_h * p.omega_h), rtol=1e-6)
+    scan = dob.inner_loop_scan(PAPER, [PAPER.tau, 0.03])
+    rest, _ = dob.inner_loop_poles(PAPER)
+    assert scan.slowest[0] == rest.real.max() and np.all(scan.root_gap < 1e-4)
+    with pytest.raises(ValueError, match="taus must be"):
+        dob.inner_loop_scan(PAPER, [])
+
+
+def test_disturbance_amplification_is_one_minus_Q_for_a_perfect_model():
+    w = np.logspace(-1, 4, 40)
+    a = dob.disturbance_amplification(w, PAPER.nominal_as_actual())      # G_DY = G_p (1 - Q)
+    np.testing.assert_allclose(a["ratio"], a["one_minus_Q"], rtol=1e-6)
+    tau = PAPER.tau
+    np.testing.assert_allclose(a["one_minus_Q"], np.abs(1 - (4j * tau * w + 1) / (1j * tau * w + 1)**4), rtol=1e-9)
+    assert np.isclose(dob.disturbance_amplification([1e5], PAPER)["ratio"][0], 1, atol=1e-3)   # Q -> 0
+    with pytest.raises(ValueError, match="omega must be"):
+        dob.disturbance_amplification([-1.0])
+
+
+def test_omega_h_stability_scan_agrees_with_one_direct_scan():
+    taus = np.logspace(-4, -1, 7)
+    scan = dob.omega_h_stability_scan((PAPER.omega_h, 60.0), taus, PAPER)
+    assert scan[PAPER.omega_h]["fails"].size == 0 and not scan[PAPER.omega_h]["paper_unstable"]
+    fails, unstable = dob.tau_stability_scan(PAPER.replace(omega_h=60.0), taus)
+    np.testing.assert_array_equal(scan[60.0]["fails"], fails)
+    np.testing.assert_array_equal(scan[60.0]["unstable"], unstable)
+    assert scan[60.0]["paper_unstable"] == (dob.inner_loop_poles(PAPER.replace(omega_h=60.0))[0].real.max() > 0)
+    with pytest.raises(ValueError, match="omegas must be"):
+        dob.omega_h_stability_scan((0.0,))
