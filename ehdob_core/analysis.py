@@ -20,6 +20,7 @@ The reusable numerics of the better-gains and measuring-the-state chapters, with
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
@@ -52,6 +53,7 @@ __all__ = [
     "differentiator_limit_with_fast_pole", "observer_noise_at_rms",
     "SWITCH_REFERENCES", "boundary_layer_references", "boundary_layer_table", "switching_gain_sweep",
     "command_kicks", "budget_equal_poles", "gain_families", "equal_pole_peaks", "lqr_budget_design",
+    "IdealSliding", "ideal_sliding", "lqr_weight_study",
 ]
 
 _RTOL = 4 * np.finfo(float).eps
@@ -1140,3 +1142,122 @@ def lqr_budget_design(v_limit: float, lo: float = 10.0, hi: float = 1e5, params:
     q1 = lqr_weight_for_peak_v(v_limit, lo, hi, Q_rest=(0, 0), params=params)
     k = lqr_gain(params, Q=(q1, 0.0, 0.0))
     return dict(q1=q1, k=k, metrics=gain_design_metrics(k, params), poles=np.linalg.eigvals(closed_loop_matrix(params, k)))
+
+
+# --------------------------------------------------------------------------- the experiments of chapter 03 (GSMC)
+def _initial_error(params: PaperParams) -> np.ndarray:
+    """x_e(0) = x_d(0) − x(0) of the paper's scenario (sine reference of ``params``, plant at ``params.x0``)."""
+    from .reference import SineReference
+    return SineReference(params.amplitude, params.frequency)(np.zeros(1))[:3, 0] - np.asarray(params.x0, float)
+
+
+@dataclass(frozen=True)
+class IdealSliding:
+    """Ideal sliding simulated and predicted, as :func:`ideal_sliding` returns it.
+
+    Attributes
+    ----------
+    run : SimResult
+        DOB+GSMC with the equivalent control (``switch="eq"``), no load, actual plant = nominal model.
+    t : numpy.ndarray
+        Every ``every``-th time of the run, s.
+    e : numpy.ndarray
+        The tracking error Eq. (18) predicts at ``t``, x_e(t) = expm((A_n − b_n k) t) x_e(0), first entry (deg).
+    x_e0 : numpy.ndarray
+        The initial error x_e(0) of the scenario (deg, deg/s, deg/s²).
+    every : int
+        Steps of the run between two predicted points.
+    """
+
+    run: object
+    t: np.ndarray
+    e: np.ndarray
+    x_e0: np.ndarray
+    every: int
+
+    def deviation(self, result=None) -> float:
+        """max |e_predicted − e| of ``result`` (default :attr:`run`) at the predicted times, deg.
+
+        ``result`` must share the run's time grid (the same step and horizon, or longer).
+        """
+        r = self.run if result is None else result
+        return float(np.max(np.abs(self.e - r.e[::self.every][:self.t.size])))
+
+    def rms(self, t1: float) -> float:
+        """RMS of the predicted error over [0, t1] (trapezoidal rule on the predicted points), deg."""
+        if not np.isfinite(t1) or not 0 < t1 <= self.t[-1]:
+            raise ValueError(f"t1 must lie in (0, {self.t[-1]:g}] s, got {t1!r}")
+        m = self.t <= t1
+        return float(np.sqrt(np.trapezoid(self.e[m]**2, self.t[m]) / t1))
+
+
+def ideal_sliding(params: PaperParams = PAPER, t_final: float = 4.0, every: int = 400) -> IdealSliding:
+    """The sliding motion of Eq. (18) predicted in closed form and simulated with the equivalent control.
+
+    Chapter 4 (global sliding mode), "The sliding motion": with no load, the
+    actual plant equal to the nominal model and the equivalent control of
+    Eq. (17) in place of sgn(s), the simulated error must follow
+    x_e(t) = expm((A_n − b_n k) t) x_e(0) (:func:`ehdob_core.gsmc.sliding_error_response`)
+    and s stay 0.  The prediction is evaluated every ``every`` steps of the run
+    (one matrix exponential per point).
+
+    Parameters
+    ----------
+    params : PaperParams
+        The scenario, the nominal model and the gains c, k (Theorem 1 holding).
+    t_final : float
+        Horizon, s, > 0.
+    every : int
+        Steps of the simulation between two predicted points, ≥ 1.
+    """
+    from .gsmc import sliding_error_response
+
+    if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+        raise ValueError(f"every must be an integer ≥ 1 (simulation steps), got {every!r}")
+    run = simulate("dob+gsmc", t_final=t_final, params=params, load="none", K_a=params.K_an,
+                   omega_h=params.omega_hn, xi_h=params.xi_hn, switch="eq")
+    t = run.t[::every]
+    x_e0 = _initial_error(params)
+    return IdealSliding(run=run, t=t, e=sliding_error_response(t, x_e0, params)[0], x_e0=x_e0, every=int(every))
+
+
+def lqr_weight_study(q1s, params: PaperParams = PAPER, t_final: float = 2.0, n: int = 161) -> dict:
+    """Sliding gains k from several LQR weights q1: predicted sliding motion, full runs and slow poles.
+
+    Chapter 4 (global sliding mode), Fig. 4.3: for each q1 the gain of
+    Q = diag(q1, 0.01, 0.01), R = 1 (:func:`ehdob_core.gsmc.lqr_variant`), the
+    error Eq. (18) predicts on ``n`` points of [0, t_final], the paper's full
+    DOB+GSMC scenario with that gain, and the slowest sliding pole.
+
+    Parameters
+    ----------
+    q1s : sequence of float
+        Weights on the position error, > 0.
+    params : PaperParams
+        The scenario and the nominal model.
+    t_final : float
+        Horizon, s, > 0.
+    n : int
+        Points of the predicted error, ≥ 2.
+
+    Returns
+    -------
+    dict
+        ``t`` (the prediction's grid, s), and ``e``, ``runs``, ``slow``:
+        dicts keyed by q1 of the predicted error (deg), the SimResult and the
+        slow pole (complex, 1/s).
+    """
+    from .gsmc import lqr_variant, sliding_error_response, slow_pole
+
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise ValueError(f"n must be an integer ≥ 2 (prediction points), got {n!r}")
+    if not np.isfinite(t_final) or t_final <= 0:
+        raise ValueError(f"t_final must be finite and > 0 s, got {t_final!r}")
+    variants = {float(q1): lqr_variant(params, float(q1)) for q1 in q1s}
+    if not variants:
+        raise ValueError("q1s must hold at least one weight")
+    t = np.linspace(0, t_final, n)
+    x_e0 = _initial_error(params)
+    return dict(t=t, e={q1: sliding_error_response(t, x_e0, p_)[0] for q1, p_ in variants.items()},
+                runs={q1: simulate("dob+gsmc", t_final=t_final, params=p_) for q1, p_ in variants.items()},
+                slow={q1: slow_pole(p_) for q1, p_ in variants.items()})

@@ -139,3 +139,49 @@ def test_omega_h_stability_scan_agrees_with_one_direct_scan():
     assert scan[60.0]["paper_unstable"] == (dob.inner_loop_poles(PAPER.replace(omega_h=60.0))[0].real.max() > 0)
     with pytest.raises(ValueError, match="omegas must be"):
         dob.omega_h_stability_scan((0.0,))
+
+
+# --------------------------------------------------------------------------- chapter 4 (gsmc)
+import scipy.integrate  # noqa: E402
+
+import ehdob_core as eh  # noqa: E402
+from ehdob_core import analysis, gsmc  # noqa: E402
+
+
+def test_ideal_sliding_follows_eq18_integrated_independently():
+    pred = analysis.ideal_sliding(PAPER, t_final=0.2, every=100)
+    # the sine starts at 0 deg moving at 2 pi f A deg/s, the plant at y(0) = x0[0] at rest
+    x_e0 = np.array([-PAPER.x0[0], 2 * np.pi * PAPER.frequency * PAPER.amplitude, 0.0])
+    np.testing.assert_allclose(pred.x_e0, x_e0, atol=1e-12)
+    assert pred.every == 100 and np.allclose(np.diff(pred.t), 100 * pred.run.h)
+    A_cl = gsmc.closed_loop_matrix(PAPER)
+    ivp = scipy.integrate.solve_ivp(lambda t, x: A_cl @ x, (0, pred.t[-1]), x_e0, t_eval=pred.t, rtol=1e-10,
+                                    atol=1e-12, method="LSODA")
+    np.testing.assert_allclose(pred.e, ivp.y[0], atol=1e-6)
+    direct = eh.simulate("dob+gsmc", t_final=0.2, load="none", K_a=PAPER.K_an, omega_h=PAPER.omega_hn,
+                         xi_h=PAPER.xi_hn, switch="eq")
+    np.testing.assert_array_equal(pred.run.e, direct.e)
+    assert pred.deviation() < 1e-3 and pred.deviation(direct) == pred.deviation()
+    fine = np.linspace(0, 0.1, 2001)                                   # RMS over [0, 0.1] on a fine grid
+    rms_fine = np.sqrt(np.trapezoid(gsmc.sliding_error_response(fine, x_e0, PAPER)[0]**2, fine) / 0.1)
+    assert np.isclose(pred.rms(0.1), rms_fine, rtol=0.05)
+    with pytest.raises(ValueError, match="t1 must"):
+        pred.rms(1.0)
+    with pytest.raises(ValueError, match="every must be"):
+        analysis.ideal_sliding(PAPER, t_final=0.01, every=0)
+
+
+def test_lqr_weight_study_gains_and_slow_poles():
+    st = analysis.lqr_weight_study((0.1, 10.0), PAPER, t_final=0.02, n=11)
+    assert np.allclose(st["t"], np.linspace(0, 0.02, 11)) and set(st["runs"]) == {0.1, 10.0}
+    for q1 in (0.1, 10.0):
+        k = gsmc.lqr_gain(PAPER, Q=(q1, 0.01, 0.01))
+        assert np.isclose(k[0], np.sqrt(q1))                                   # Riccati (1,1): k1^2 = q1, R = 1
+        eig = np.linalg.eigvals(gsmc.closed_loop_matrix(PAPER, k))
+        assert np.isclose(st["slow"][q1], eig[np.argmin(np.abs(eig.real))])
+        assert st["e"][q1][0] == pytest.approx(-PAPER.x0[0])                   # x_e(0) = -y(0)
+        assert st["runs"][q1].t[-1] == pytest.approx(0.02)
+    with pytest.raises(ValueError, match="q1s must"):
+        analysis.lqr_weight_study((), PAPER)
+    with pytest.raises(ValueError, match="n must be"):
+        analysis.lqr_weight_study((0.1,), PAPER, n=1)
