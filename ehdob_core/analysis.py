@@ -1194,7 +1194,7 @@ class IdealSliding:
 def ideal_sliding(params: PaperParams = PAPER, t_final: float = 4.0, every: int = 400) -> IdealSliding:
     """The sliding motion of Eq. (18) predicted in closed form and simulated with the equivalent control.
 
-    Chapter 4 (global sliding mode), "The sliding motion": with no load, the
+    Chapter 4, "The poles of A_n − b_n k and the predicted tracking error" (Fig. 4.1): with no load, the
     actual plant equal to the nominal model and the equivalent control of
     Eq. (17) in place of sgn(s), the simulated error must follow
     x_e(t) = expm((A_n − b_n k) t) x_e(0) (:func:`ehdob_core.gsmc.sliding_error_response`)
@@ -1224,7 +1224,7 @@ def ideal_sliding(params: PaperParams = PAPER, t_final: float = 4.0, every: int 
 def lqr_weight_study(q1s, params: PaperParams = PAPER, t_final: float = 2.0, n: int = 161) -> dict:
     """Sliding gains k from several LQR weights q1: predicted sliding motion, full runs and slow poles.
 
-    Chapter 4 (global sliding mode), Fig. 4.3: for each q1 the gain of
+    Chapter 4, "Playing with q and k" (Fig. 4.2): for each q1 the gain of
     Q = diag(q1, 0.01, 0.01), R = 1 (:func:`ehdob_core.gsmc.lqr_variant`), the
     error Eq. (18) predicts on ``n`` points of [0, t_final], the paper's full
     DOB+GSMC scenario with that gain, and the slowest sliding pole.

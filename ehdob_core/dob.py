@@ -387,7 +387,7 @@ def tau_stability_scan(params: PaperParams = PAPER, taus=None) -> tuple[np.ndarr
 def power_residuals(tau: float, t, powers=(1, 2)) -> dict:
     """What the DOB leaves of a disturbance d = t^p: d̃ = (1 − Q) t^p by :func:`control.forced_response`.
 
-    Chapter 2 checks the final values of Sec. "What the observer leaves":
+    Chapter 2, "The Q-filter and the disturbances it rejects", checks the final values:
     0 for a ramp (1 − Q has a double zero at s = 0), 12τ² for a parabola.
 
     Parameters
@@ -418,7 +418,7 @@ def power_residuals(tau: float, t, powers=(1, 2)) -> dict:
 def q_peak(order: int = 4, rel_degree: int = 3, x=None) -> tuple[float, float]:
     """‖Q‖∞ of a binomial Q-filter and where it peaks, as a function of x = τω (the same for every τ).
 
-    Chapter 2's argument for the small-gain test (Sec. "Robust stability"):
+    Chapter 2, "Robust stability of the inner loop", argues with it:
     |Q(jω)| depends on τω only, so ‖QΔ‖∞ ≤ ‖Q‖∞‖Δ‖∞ for every τ.  Eq. (7) is
     ``order=4, rel_degree=3`` (:func:`binomial_q_filter`).
 
@@ -462,7 +462,7 @@ class InnerLoopScan:
 
 
 def inner_loop_scan(params: PaperParams = PAPER, taus=None) -> InnerLoopScan:
-    """:func:`inner_loop_poles` over a grid of τ (Chapter 2, Fig. 2.5's slowest pole).
+    """:func:`inner_loop_poles` over a grid of τ (Chapter 2, "Robust stability of the inner loop": Fig. 2.4's slowest pole).
 
     Parameters
     ----------

@@ -72,7 +72,7 @@ __all__ = [
     "PrimerResult", "simulate", "switching_value", "reaching_time", "reaching_time_bound", "reaching_eta",
     "sliding_motion", "equivalent_control", "boundary_layer_bound", "quasi_sliding_band", "unmatched_offset",
     "integral_surface_gain", "phase_portrait", "frame_slider_html", "boundary_layer_slider", "figure_png",
-    "fmt", "sample_time_sweep",
+    "fmt", "sample_time_sweep", "averaged_relay", "boundary_layer_runs",
 ]
 
 SWITCHES = ("sgn", "sat", "eq")
@@ -671,3 +671,80 @@ def sample_time_sweep(Ts_list, x0=(2.0, 0.0), *, c: float = 1.0, q: float = 1.0,
     for T in Ts_list:
         _check_positive("Ts", T)
     return {T: simulate(tuple(x0), c=c, q=q, d=d, Ts=T, h=T / substeps, t_final=t_final) for T in Ts_list}
+
+
+def averaged_relay(result: PrimerResult, c: float, window: float = 0.2, margin: float = 0.5) -> dict:
+    """The relay's control averaged over a moving window, against the equivalent control (the primer, Fig. 3.3).
+
+    While sliding, the relay's mean value is the equivalent control
+    :math:`u_{eq} = -c\\,x_2 - d` (:func:`equivalent_control`, linear surface,
+    no unmatched disturbance): the moving average of ``u`` over ``window``
+    seconds (``numpy.convolve``, mode ``"same"``) is compared with it from
+    ``margin`` s after reaching to ``margin`` s before the end.
+
+    Parameters
+    ----------
+    result : PrimerResult
+        A relay run of :func:`simulate` that reaches the surface.
+    c : float
+        Slope of the switching line, as in the run.
+    window : float
+        Width of the moving average, s, at least one step ``h`` of the run.
+    margin : float
+        Time left out after reaching and before the end, s, ≥ 0.
+
+    Returns
+    -------
+    dict
+        ``u_avg`` and ``u_eq`` on the run's grid, and ``rms``, the RMS of their
+        difference over the sliding part.
+    """
+    h = result.settings["h"]
+    if not np.isfinite(window) or window < h:
+        raise ValueError(f"window must be at least the step h = {h:g} s, got {window!r}")
+    if not np.isfinite(margin) or margin < 0:
+        raise ValueError(f"margin must be finite and ≥ 0 s, got {margin!r}")
+    on = (result.t > result.t_reach + margin) & (result.t < result.t[-1] - margin)
+    if not on.any():
+        raise ValueError("the run has no sliding part between the margins (did it reach the surface?)")
+    u_eq = equivalent_control(result.x2, result.d, c)
+    win = int(window / h)
+    u_avg = np.convolve(result.u, np.ones(win) / win, mode="same")
+    return dict(u_avg=u_avg, u_eq=u_eq, rms=float(np.sqrt(np.mean((u_avg[on] - u_eq[on]) ** 2))))
+
+
+def boundary_layer_runs(phis, x0=(2.0, 0.0), *, c: float = 1.0, q: float = 1.0, d=0.0, Ts: float = 0.01,
+                        t_final: float = 12.0, substeps: int = 4) -> dict:
+    """Sampled runs with the boundary layer sat(s/φ) for several widths φ: ``{phi: PrimerResult}`` (Fig. 3.6).
+
+    Each run is :func:`simulate` with ``switch="sat"``, ``Ts`` and the step
+    ``h = Ts/substeps``; a layer wider than q·T_s stops the switching and
+    leaves the error of :func:`boundary_layer_bound`.
+
+    Parameters
+    ----------
+    phis : sequence of float
+        Layer widths φ, > 0.
+    x0 : (float, float)
+        Initial state (x₁, x₂).
+    c, q : float
+        Slope of the switching line and switching gain.
+    d : float or callable
+        Matched disturbance, as in :func:`simulate`.
+    Ts : float
+        Sample time, s, > 0.
+    t_final : float
+        Duration of each run.
+    substeps : int
+        Simulator steps per sample, ≥ 1.
+    """
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise ValueError(f"substeps must be an integer ≥ 1, got {substeps!r}")
+    phis = list(phis)
+    if not phis:
+        raise ValueError("phis must name at least one layer width")
+    for phi in phis:
+        _check_positive("phi", phi)
+    _check_positive("Ts", Ts)
+    return {phi: simulate(tuple(x0), c=c, q=q, d=d, switch="sat", phi=phi, Ts=Ts, h=Ts / substeps, t_final=t_final)
+            for phi in phis}

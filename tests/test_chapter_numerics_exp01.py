@@ -185,3 +185,35 @@ def test_lqr_weight_study_gains_and_slow_poles():
         analysis.lqr_weight_study((), PAPER)
     with pytest.raises(ValueError, match="n must be"):
         analysis.lqr_weight_study((0.1,), PAPER, n=1)
+
+
+# --------------------------------------------------------------------------- chapter 3 (primer)
+from ehdob_core import primer  # noqa: E402
+
+
+def test_averaged_relay_is_minus_the_constant_disturbance_once_sliding():
+    r = primer.simulate((2.0, 0.0), c=1.0, q=1.0, d=0.5, Ts=0.01, h=0.002, t_final=8.0)
+    avg = primer.averaged_relay(r, 1.0, window=0.2)
+    np.testing.assert_allclose(avg["u_eq"], -1.0 * r.x2 - 0.5)          # u_eq = -c x2 - d, by hand
+    on = (r.t > r.t_reach + 0.5) & (r.t < 7.5)
+    assert np.max(np.abs(avg["u_avg"][on] + r.x2[on] + 0.5)) < 0.05      # the mean relay is u_eq
+    assert avg["rms"] < 0.05
+    plain = np.convolve(r.u, np.full(100, 0.01))[49:49 + r.t.size]      # 100 steps of h = 2 ms, centred
+    np.testing.assert_allclose(avg["u_avg"][on], plain[on], atol=1e-12)
+    with pytest.raises(ValueError, match="window must be"):
+        primer.averaged_relay(r, 1.0, window=1e-4)
+    never = primer.simulate((2.0, 0.0), c=1.0, q=0.4, d=0.5, t_final=1.0)   # q < d pushing away: no reaching
+    with pytest.raises(ValueError, match="no sliding part"):
+        primer.averaged_relay(never, 1.0)
+
+
+def test_boundary_layer_runs_are_the_direct_sat_runs():
+    runs = primer.boundary_layer_runs((0.05, 0.2), (2.0, 0.0), c=1.0, q=1.0, d=0.5, Ts=0.01, t_final=3.0)
+    assert list(runs) == [0.05, 0.2]
+    direct = primer.simulate((2.0, 0.0), c=1.0, q=1.0, d=0.5, switch="sat", phi=0.2, Ts=0.01, h=0.0025, t_final=3.0)
+    np.testing.assert_array_equal(runs[0.2].x1, direct.x1)
+    assert runs[0.2].settings["h"] == pytest.approx(0.0025)
+    with pytest.raises(ValueError, match="phis must"):
+        primer.boundary_layer_runs(())
+    with pytest.raises(ValueError, match="phi must be"):
+        primer.boundary_layer_runs((0.0,))
