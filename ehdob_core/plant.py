@@ -20,6 +20,7 @@ the simulation itself runs in degrees.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import control as ct
@@ -30,7 +31,7 @@ __all__ = [
     "LOAD_MODELS", "LOAD_SIGNS", "plant_tf", "plant_ss", "actual_plant_tf", "nominal_plant_tf",
     "companion_matrices", "load_torques", "equivalent_disturbance", "load_coefficients", "velocity_tf",
     "model_error", "model_error_by_parameter",
-    "velocity_resonance_peak", "step_responses", "model_error_peak", "ReferenceLoads", "loads_along_reference",
+    "velocity_resonance_peak", "StepResponses", "step_responses", "model_error_peak", "ReferenceLoads", "loads_along_reference",
     "InertiaDoubleCount", "inertia_double_count", "block_disturbance",
 ]
 
@@ -254,7 +255,16 @@ def velocity_resonance_peak(params: PaperParams = PAPER, n: int = 300001) -> flo
     return float(np.max(1 / np.abs(1 - x**2 + 2j * xi * x)))
 
 
-def step_responses(t, params: PaperParams = PAPER) -> dict:
+class StepResponses(NamedTuple):
+    """Unit-step responses of :func:`step_responses`: angle (deg per V) and speed (deg/s per V)."""
+
+    y_p: np.ndarray
+    y_n: np.ndarray
+    v_p: np.ndarray
+    v_n: np.ndarray
+
+
+def step_responses(t, params: PaperParams = PAPER) -> StepResponses:
     """Unit-step responses of the actual plant and the nominal model, angle and speed (Chapter 1, Fig. 1.2).
 
     Parameters
@@ -266,16 +276,15 @@ def step_responses(t, params: PaperParams = PAPER) -> dict:
 
     Returns
     -------
-    dict
-        ``y_p, y_n`` (deg per V: G_p and G_n, ramps of slope K) and ``v_p, v_n``
-        (deg/s per V: :func:`velocity_tf`, settling at the velocity gain).
+    StepResponses
+        ``(y_p, y_n, v_p, v_n)``: the angles of G_p and G_n (ramps of slope K)
+        and the speeds of :func:`velocity_tf` (settling at the velocity gain).
     """
     t = np.asarray(t, float)
     if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
         raise ValueError("t must be a 1-D increasing grid of finite times (s), at least 2 points")
-    step = lambda G: np.asarray(ct.step_response(G, t).outputs)          # noqa: E731
-    return dict(y_p=step(actual_plant_tf(params)), y_n=step(nominal_plant_tf(params)),
-                v_p=step(velocity_tf(*params.plant)), v_n=step(velocity_tf(*params.nominal)))
+    G = (actual_plant_tf(params), nominal_plant_tf(params), velocity_tf(*params.plant), velocity_tf(*params.nominal))
+    return StepResponses(*(np.asarray(ct.step_response(G_, t).outputs) for G_ in G))
 
 
 def model_error_peak(omega, params: PaperParams = PAPER) -> tuple[np.ndarray, float, float]:
@@ -308,6 +317,8 @@ class ReferenceLoads:
         max |T| of ``T_J, T_f, T_d, T_p`` (N·m).
     u_ff : numpy.ndarray
         The nominal feed-forward f ẋ_d of Eq. (10), the control the motion itself needs (V).
+    K_t : float
+        The torque per unit command that converts the torques into V at the plant input (N·m/V).
     """
 
     t: np.ndarray
@@ -384,6 +395,8 @@ class InertiaDoubleCount:
     omega_book, zeta_book : float
         Book's model (d = −Jÿ/K_t, the only load): natural frequency (rad/s) and
         damping ratio of the plant's quadratic, from :func:`plant_ss`.
+    xi_h : float
+        The plant's own damping ratio ξ_h, for comparison.
     """
 
     J_t: float

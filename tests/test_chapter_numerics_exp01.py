@@ -20,10 +20,10 @@ def test_velocity_resonance_peak_is_the_second_order_formula():
 def test_step_responses_settle_at_the_velocity_gains():
     t = np.linspace(0, 0.3, 601)
     r = plant.step_responses(t, PAPER)
-    assert np.isclose(r["v_p"][-1], PAPER.K_a, rtol=1e-2) and np.isclose(r["v_n"][-1], PAPER.K_an, rtol=1e-2)
-    assert np.isclose(np.gradient(r["y_n"], t)[-1], PAPER.K_an, rtol=1e-2)          # a ramp of slope K_an
+    assert np.isclose(r.v_p[-1], PAPER.K_a, rtol=1e-2) and np.isclose(r.v_n[-1], PAPER.K_an, rtol=1e-2)
+    assert np.isclose(np.gradient(r.y_n, t)[-1], PAPER.K_an, rtol=1e-2)             # a ramp of slope K_an
     xi = PAPER.xi_h                                                                  # second-order overshoot
-    assert np.isclose(r["v_p"].max() / PAPER.K_a - 1, np.exp(-np.pi * xi / np.sqrt(1 - xi**2)), atol=2e-3)
+    assert np.isclose(r.v_p.max() / PAPER.K_a - 1, np.exp(-np.pi * xi / np.sqrt(1 - xi**2)), atol=2e-3)
     with pytest.raises(ValueError, match="t must be"):
         plant.step_responses([0.0, 0.0, 1.0])
 
