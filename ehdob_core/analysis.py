@@ -1144,7 +1144,7 @@ def lqr_budget_design(v_limit: float, lo: float = 10.0, hi: float = 1e5, params:
     return dict(q1=q1, k=k, metrics=gain_design_metrics(k, params), poles=np.linalg.eigvals(closed_loop_matrix(params, k)))
 
 
-# --------------------------------------------------------------------------- the experiments of chapter 03 (GSMC)
+# --------------------------------------------------------------------------- the global-sliding-mode chapter (03)
 def _initial_error(params: PaperParams) -> np.ndarray:
     """x_e(0) = x_d(0) − x(0) of the paper's scenario (sine reference of ``params``, plant at ``params.x0``)."""
     from .reference import SineReference
@@ -1194,7 +1194,8 @@ class IdealSliding:
 def ideal_sliding(params: PaperParams = PAPER, t_final: float = 4.0, every: int = 400) -> IdealSliding:
     """The sliding motion of Eq. (18) predicted in closed form and simulated with the equivalent control.
 
-    Chapter 4, "The poles of A_n − b_n k and the predicted tracking error" (Fig. 4.1): with no load, the
+    The global-sliding-mode chapter, "The poles of A_n − b_n k and the predicted tracking error"
+    (Fig. 4.1): with no load, the
     actual plant equal to the nominal model and the equivalent control of
     Eq. (17) in place of sgn(s), the simulated error must follow
     x_e(t) = expm((A_n − b_n k) t) x_e(0) (:func:`ehdob_core.gsmc.sliding_error_response`)
@@ -1224,7 +1225,7 @@ def ideal_sliding(params: PaperParams = PAPER, t_final: float = 4.0, every: int 
 def lqr_weight_study(q1s, params: PaperParams = PAPER, t_final: float = 2.0, n: int = 161) -> dict:
     """Sliding gains k from several LQR weights q1: predicted sliding motion, full runs and slow poles.
 
-    Chapter 4, "Playing with q and k" (Fig. 4.2): for each q1 the gain of
+    The global-sliding-mode chapter, "Playing with q and k" (Fig. 4.2): for each q1 the gain of
     Q = diag(q1, 0.01, 0.01), R = 1 (:func:`ehdob_core.gsmc.lqr_variant`), the
     error Eq. (18) predicts on ``n`` points of [0, t_final], the paper's full
     DOB+GSMC scenario with that gain, and the slowest sliding pole.

@@ -387,7 +387,8 @@ def tau_stability_scan(params: PaperParams = PAPER, taus=None) -> tuple[np.ndarr
 def power_residuals(tau: float, t, powers=(1, 2)) -> dict:
     """What the DOB leaves of a disturbance d = t^p: d̃ = (1 − Q) t^p by :func:`control.forced_response`.
 
-    Chapter 2, "The Q-filter and the disturbances it rejects", checks the final values:
+    The disturbance-observer chapter, "The Q-filter and the disturbances it rejects", checks the
+    final values:
     0 for a ramp (1 − Q has a double zero at s = 0), 12τ² for a parabola.
 
     Parameters
@@ -418,7 +419,7 @@ def power_residuals(tau: float, t, powers=(1, 2)) -> dict:
 def q_peak(order: int = 4, rel_degree: int = 3, x=None) -> tuple[float, float]:
     """‖Q‖∞ of a binomial Q-filter and where it peaks, as a function of x = τω (the same for every τ).
 
-    Chapter 2, "Robust stability of the inner loop", argues with it:
+    The disturbance-observer chapter, "Robust stability of the inner loop", argues with it:
     |Q(jω)| depends on τω only, so ‖QΔ‖∞ ≤ ‖Q‖∞‖Δ‖∞ for every τ.  Eq. (7) is
     ``order=4, rel_degree=3`` (:func:`binomial_q_filter`).
 
@@ -462,7 +463,10 @@ class InnerLoopScan:
 
 
 def inner_loop_scan(params: PaperParams = PAPER, taus=None) -> InnerLoopScan:
-    """:func:`inner_loop_poles` over a grid of τ (Chapter 2, "Robust stability of the inner loop": Fig. 2.4's slowest pole).
+    """:func:`inner_loop_poles` over a grid of τ (Fig. 2.4's slowest pole).
+
+    The disturbance-observer chapter, "Robust stability of the inner loop": the
+    slowest pole per τ and how close the roots of 1 + QΔ are to the loop's poles.
 
     Parameters
     ----------
@@ -509,7 +513,7 @@ def disturbance_amplification(omega, params: PaperParams = PAPER) -> dict:
 
 
 def omega_h_stability_scan(omegas, taus=None, params: PaperParams = PAPER) -> dict:
-    """:func:`tau_stability_scan` for several actual ω_h (Chapter 2, exercise ex-02-2).
+    """:func:`tau_stability_scan` for several actual ω_h (the disturbance-observer chapter, exercise ex-02-2).
 
     Parameters
     ----------

@@ -31,8 +31,8 @@ __all__ = [
     "LOAD_MODELS", "LOAD_SIGNS", "plant_tf", "plant_ss", "actual_plant_tf", "nominal_plant_tf",
     "companion_matrices", "load_torques", "equivalent_disturbance", "load_coefficients", "velocity_tf",
     "model_error", "model_error_by_parameter",
-    "velocity_resonance_peak", "StepResponses", "step_responses", "model_error_peak", "ReferenceLoads", "loads_along_reference",
-    "InertiaDoubleCount", "inertia_double_count", "block_disturbance",
+    "velocity_resonance_peak", "StepResponses", "step_responses", "model_error_peak", "ReferenceLoads",
+    "loads_along_reference", "InertiaDoubleCount", "inertia_double_count", "block_disturbance",
 ]
 
 DEG2RAD = np.pi / 180.0
@@ -237,7 +237,7 @@ def model_error_by_parameter(omega, params: PaperParams = PAPER, names=("K_a", "
 def velocity_resonance_peak(params: PaperParams = PAPER, n: int = 300001) -> float:
     """Peak of |sG_p(jω)|/K_a, the resonance of the speed channel of Eq. (1), found on a grid.
 
-    Chapter 1 compares it with the closed form 1/(2ξ_h√(1 − ξ_h²)) of a
+    The plant-and-loads chapter compares it with the closed form 1/(2ξ_h√(1 − ξ_h²)) of a
     second-order system (valid for ξ_h < 1/√2).  The grid is ``n`` points,
     linear in ω from 1 rad/s to 3ω_h.
 
@@ -265,7 +265,9 @@ class StepResponses(NamedTuple):
 
 
 def step_responses(t, params: PaperParams = PAPER) -> StepResponses:
-    """Unit-step responses of the actual plant and the nominal model, angle and speed (Chapter 1, Fig. 1.2).
+    """Unit-step responses of the actual plant and the nominal model, angle and speed (Fig. 1.2).
+
+    The plant-and-loads chapter, "Actual plant against nominal model".
 
     Parameters
     ----------
@@ -288,7 +290,7 @@ def step_responses(t, params: PaperParams = PAPER) -> StepResponses:
 
 
 def model_error_peak(omega, params: PaperParams = PAPER) -> tuple[np.ndarray, float, float]:
-    """Δ(jω) of :func:`model_error` on a grid, and where its magnitude peaks (Chapter 1, Fig. 1.3).
+    """Δ(jω) of :func:`model_error` on a grid, and where its magnitude peaks (the plant-and-loads chapter, Fig. 1.3).
 
     Returns
     -------
@@ -353,7 +355,7 @@ class ReferenceLoads:
 def loads_along_reference(params: PaperParams = PAPER, n: int = 4001) -> ReferenceLoads:
     """The four torques of Eq. (2) over one period of the reference, as if the plant tracked perfectly.
 
-    Chapter 1, "The load torques of Eq. (2) over one reference period"
+    The plant-and-loads chapter, "The load torques of Eq. (2) over one reference period"
     (Fig. 1.4): y_d = A sin 2πft of Sec. 4 on ``n`` points of [0, 1/f],
     the torques (angles in radians inside, :func:`load_torques`), the
     equivalent input disturbance d = −T_L/K_t and the feed-forward
@@ -417,7 +419,7 @@ class InertiaDoubleCount:
 def inertia_double_count(params: PaperParams = PAPER) -> InertiaDoubleCount:
     """The inertia torque of Eq. (2) counted twice: its effect in the physical and in the book's model.
 
-    Chapter 1, "The inertia torque counts inertia twice": ω_h² = 4β_eD_m²/(V_tJ_t)
+    The plant-and-loads chapter, "The inertia torque counts inertia twice": ω_h² = 4β_eD_m²/(V_tJ_t)
     already contains the shaft inertia J_t; the torque balance ties it to the
     book's K_t by J_t = 2ξ_hK_t/(K_aω_h) (K_a in rad/(s·V)).  Physically a
     load inertia J replaces J_t by J_t + J; in the book's model (d = −T_L/K_t,
@@ -436,7 +438,7 @@ def inertia_double_count(params: PaperParams = PAPER) -> InertiaDoubleCount:
 def block_disturbance(x, params: PaperParams = PAPER, load: str = "paper") -> np.ndarray:
     """The ``d`` output of :func:`plant_ss` for plant states x = [y, ẏ, ÿ] (deg, ...), with fric = sgn(ẏ).
 
-    What the simulator's plant block adds at the input; Chapter 1 checks it
+    What the simulator's plant block adds at the input; the plant-and-loads chapter checks it
     against :func:`equivalent_disturbance` (d = −T_L/K_t).
 
     Parameters
