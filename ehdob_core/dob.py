@@ -467,13 +467,7 @@ def inner_loop_scan(params: PaperParams = PAPER, taus=None) -> InnerLoopScan:
 
     The disturbance-observer chapter, "Robust stability of the inner loop": the
     slowest pole per τ and how close the roots of 1 + QΔ are to the loop's poles.
-
-    Parameters
-    ----------
-    params : PaperParams
-        Plant and nominal model (τ is replaced by each grid value).
-    taus : sequence of float, optional
-        The grid, s (default 10⁻⁴…10⁻¹ s, 61 points, as :func:`tau_robust_range`).
+    ``params`` and the grid ``taus`` are those of :func:`tau_stability_scan`.
     """
     taus = np.logspace(-4, -1, 61) if taus is None else _check_taus(taus)
     slowest, gap = [], []

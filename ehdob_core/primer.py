@@ -246,6 +246,18 @@ def _check_positive(name, v):
         raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
 
 
+def _check_sweep(name: str, item: str, values, substeps) -> list:
+    """``values`` (a sweep of ``item``) as a non-empty list of numbers > 0; ``substeps`` an integer ≥ 1."""
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise ValueError(f"substeps must be an integer ≥ 1, got {substeps!r}")
+    values = list(values)
+    if not values:
+        raise ValueError(f"{name} must name at least one value of {item}")
+    for v in values:
+        _check_positive(item, v)
+    return values
+
+
 def _ab():
     return np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([0.0, 1.0])
 
@@ -663,13 +675,7 @@ def sample_time_sweep(Ts_list, x0=(2.0, 0.0), *, c: float = 1.0, q: float = 1.0,
     substeps : int
         Simulator steps per sample, ≥ 1.
     """
-    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
-        raise ValueError(f"substeps must be an integer ≥ 1, got {substeps!r}")
-    Ts_list = list(Ts_list)
-    if not Ts_list:
-        raise ValueError("Ts_list must name at least one sample time")
-    for T in Ts_list:
-        _check_positive("Ts", T)
+    Ts_list = _check_sweep("Ts_list", "Ts", Ts_list, substeps)
     return {T: simulate(tuple(x0), c=c, q=q, d=d, Ts=T, h=T / substeps, t_final=t_final) for T in Ts_list}
 
 
@@ -725,26 +731,12 @@ def boundary_layer_runs(phis, x0=(2.0, 0.0), *, c: float = 1.0, q: float = 1.0, 
     ----------
     phis : sequence of float
         Layer widths φ, > 0.
-    x0 : (float, float)
-        Initial state (x₁, x₂).
-    c, q : float
-        Slope of the switching line and switching gain.
-    d : float or callable
-        Matched disturbance, as in :func:`simulate`.
     Ts : float
         Sample time, s, > 0.
-    t_final : float
-        Duration of each run.
-    substeps : int
-        Simulator steps per sample, ≥ 1.
+    x0, c, q, d, t_final, substeps
+        As in :func:`sample_time_sweep` (q: the switching gain).
     """
-    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
-        raise ValueError(f"substeps must be an integer ≥ 1, got {substeps!r}")
-    phis = list(phis)
-    if not phis:
-        raise ValueError("phis must name at least one layer width")
-    for phi in phis:
-        _check_positive("phi", phi)
+    phis = _check_sweep("phis", "phi", phis, substeps)
     _check_positive("Ts", Ts)
     return {phi: simulate(tuple(x0), c=c, q=q, d=d, switch="sat", phi=phi, Ts=Ts, h=Ts / substeps, t_final=t_final)
             for phi in phis}
