@@ -1157,7 +1157,7 @@ class IdealSliding:
 
     Attributes
     ----------
-    run : SimResult
+    run : ehdob_core.results.SimResult
         DOB+GSMC with the equivalent control (``switch="eq"``), no load, actual plant = nominal model.
     t : numpy.ndarray
         Every ``every``-th time of the run, s.
