@@ -105,7 +105,9 @@ class PlainDraws:
     """Context: redraws as before the text stamps and partial redraws (the "before" of the drag rows).
 
     Every new background is a plain full ``canvas.draw()`` (every text laid out and
-    rasterised again, all four axes of the dashboard drawn).  Not reproduced: the
+    rasterised again, all four axes of the dashboard drawn), and the dashboard's
+    status texts (the amber actuator warning) are drawn at every update, not
+    copied from kept pixels (``plotting.TextPixels``).  Not reproduced: the
     explorers' old title line of numbers drawn into every PNG (now HTML above the
     image) and the old decimation to 1,500-2,000 points per trace (now 800; the
     "before" objects are built with the old values).
@@ -116,15 +118,18 @@ class PlainDraws:
     def __enter__(self):
         from ehdob_core import plotting, widgets
 
-        self._orig = plotting.TextStamps.full_draw, widgets.DashboardView._redraw_changed_axes
+        self._orig = (plotting.TextStamps.full_draw, widgets.DashboardView._redraw_changed_axes,
+                      plotting.TextPixels.draw)
         plotting.TextStamps.full_draw = lambda stamps, artists, key=None: stamps.canvas.draw()
         widgets.DashboardView._redraw_changed_axes = lambda view, bg_key: False
+        plotting.TextPixels.draw = lambda pixels, artist: pixels.canvas.figure.draw_artist(artist)
         return self
 
     def __exit__(self, *exc):
         from ehdob_core import plotting, widgets
 
-        plotting.TextStamps.full_draw, widgets.DashboardView._redraw_changed_axes = self._orig
+        (plotting.TextStamps.full_draw, widgets.DashboardView._redraw_changed_axes,
+         plotting.TextPixels.draw) = self._orig
 
 
 def timed(fn, values) -> list[float]:

@@ -76,7 +76,8 @@ from matplotlib.transforms import Bbox, IdentityTransform, blended_transform_fac
 from . import kernel_free, schemes, sliders
 from .options import check_keywords
 from .params import PAPER, PaperParams
-from .plotting import ACTUATOR_COLOR, SCHEME_COLORS, SCHEME_LABELS, decimate_minmax, TextStamps, nice_limits
+from .plotting import (ACTUATOR_COLOR, SCHEME_COLORS, SCHEME_LABELS, TextPixels, TextStamps, decimate_minmax,
+                       nice_limits)
 from .simulate import DEFAULT_H, SCHEMES, simulate, single_blas_thread
 from .tuning import (DASHBOARD_H, DEFAULT_SETTINGS, K_PRESETS, UNSTABLE_K, format_pole, invalid_setting,
                      poles_from_settings, relevant_params, resolve_k, run_metrics, safety_problems,
@@ -163,6 +164,7 @@ class DashboardView:
         self._bgs: OrderedDict = OrderedDict()
         self._legend_for: tuple | None = None
         self._stamps = TextStamps(fig.canvas)
+        self._text_pixels = TextPixels(fig.canvas)
         self._ax_boxes = None             # each axes' area (tight bbox) in the current background
         self.full_redraws = 0
         self.partial_redraws = 0          # backgrounds made by drawing only the axes whose limits changed
@@ -259,8 +261,10 @@ class DashboardView:
         else:
             canvas.restore_region(self._bg)
         for a in dynamic:
-            if not isinstance(a, Text) or a.get_text():
+            if not isinstance(a, Text):
                 self.fig.draw_artist(a)
+            elif a.get_text():
+                self._text_pixels.draw(a)        # the status texts: kept pixels while they read the same
 
     def _full_draw(self, shown) -> None:
         self._set_legend(shown)
@@ -335,6 +339,7 @@ class DashboardView:
         self._bg = self._bg_key = None           # savefig redrew the canvas: the next update draws in full
         self._bgs.clear()
         self._stamps.clear()
+        self._text_pixels.clear()
         self._ax_boxes = None
         return buf.getvalue()
 

@@ -6,7 +6,7 @@ the test) serves copies of the real chapter notebooks 02, 03 and 05.  Headless
 Debian chromium (the browser of ``tests/browser_support.py``) opens each one —
 chapters 02 and 05 in Notebook 7, chapter 03 in JupyterLab — runs all cells,
 then moves every slider of each explorer with the keyboard (arrow keys on the
-focused handle) and with the mouse (dragging the handle), and the dashboard's k
+focused handle) and with the mouse (three drags of the handle), and the dashboard's k
 drop-down with both; after every move the slider's value and the figure's
 pixels must have changed, and no cell may have raised.  Finally Jupyter saves
 the notebook, as after a class: the file must be the committed notebook, byte
@@ -68,7 +68,10 @@ if os.environ.get("EHDOB_LIVE_FRONTEND") in ("lab", "notebook"):      # one fron
     CHAPTERS = dict.fromkeys(CHAPTERS, os.environ["EHDOB_LIVE_FRONTEND"])
 RUN_ALL_TIMEOUT = 300.0
 UPDATE_TIMEOUT = 30.0
-KEY_PRESSES = 2          # per slider, then one mouse drag
+KEY_PRESSES = 2          # per slider, then the mouse drags
+#: the mouse drags of each slider, as shares of the track (each away from the nearer end): their median is
+#: reported; no drag lands where an earlier one did (a cached result would flatter the median)
+MOUSE_DRAGS = (0.3, 0.17, 0.23)
 #: a mouse release may restyle at most this share of the page's elements (the slider, the
 #: readout, the new image: a few dozen; the whole page was restyled before CURSOR_JS)
 RESTYLE_SHARE = 0.1
@@ -367,7 +370,7 @@ def _label(widget) -> str:
 
 
 def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
-    """Keyboard (arrow presses) and mouse (a drag of the handle): value and figure must change."""
+    """Keyboard (arrow presses) and mouse (drags of the handle, MOUSE_DRAGS): value and figure must change."""
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
@@ -396,27 +399,28 @@ def _move_slider(driver, cell, slider, name: str, record: dict) -> None:
         _note(record, label, "keyboard", timings)
     track = slider.find_element(By.CSS_SELECTOR, ".noUi-target")
     width = track.size["width"]
-    frac = float(handle.get_attribute("aria-valuenow")) - float(handle.get_attribute("aria-valuemin"))
-    frac /= max(1e-12, float(handle.get_attribute("aria-valuemax")) - float(handle.get_attribute("aria-valuemin")))
-    dx = int(-0.3 * width) if frac > 0.5 else int(0.3 * width)
-    before_v, before_px = value(), _pixels(driver, cell)
-    driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", handle)
-    _settle(driver)
-    n_elements = driver.execute_script("return document.getElementsByTagName('*').length;")
-    with timeline_trace.Trace(driver) as trace:
-        ActionChains(driver).click_and_hold(handle).move_by_offset(dx // 2, 0).move_by_offset(dx - dx // 2, 0) \
-            .release().perform()
-        what = f"{name}, slider {label!r}, mouse drag"
-        timings = _wait_new_figure(driver, cell, before_px, what)
-    after_up = trace.summary("mouseup")
-    timings["_restyled"] = after_up["restyled"]
-    # the end of a drag restyles the slider and the figure, not the page: noUiSlider's body cursor
-    # reset restyled every element (8,202 in chapter 02) until ehdob_core.sliders.CURSOR_JS
-    assert after_up["restyled"] < RESTYLE_SHARE * n_elements, (
-        f"{what}: the mouse release restyled {after_up['restyled']} of the page's {n_elements} elements "
-        f"({after_up['restyle_ms']} ms); most frequent reasons: {after_up['invalidations']}")
-    assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
-    _note(record, label, "mouse", timings, parts=("", "_sent", "_kernel", "_busy", "_drag_sends", "_restyled"))
+    for i, share in enumerate(MOUSE_DRAGS):
+        frac = float(handle.get_attribute("aria-valuenow")) - float(handle.get_attribute("aria-valuemin"))
+        frac /= max(1e-12, float(handle.get_attribute("aria-valuemax")) - float(handle.get_attribute("aria-valuemin")))
+        dx = int(-share * width) if frac > 0.5 else int(share * width)
+        before_v, before_px = value(), _pixels(driver, cell)
+        driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", handle)
+        _settle(driver)
+        n_elements = driver.execute_script("return document.getElementsByTagName('*').length;")
+        with timeline_trace.Trace(driver) as trace:
+            ActionChains(driver).click_and_hold(handle).move_by_offset(dx // 2, 0).move_by_offset(dx - dx // 2, 0) \
+                .release().perform()
+            what = f"{name}, slider {label!r}, mouse drag {i + 1}"
+            timings = _wait_new_figure(driver, cell, before_px, what)
+        after_up = trace.summary("mouseup")
+        timings["_restyled"] = after_up["restyled"]
+        # the end of a drag restyles the slider and the figure, not the page: noUiSlider's body cursor
+        # reset restyled every element (8,202 in chapter 02) until ehdob_core.sliders.CURSOR_JS
+        assert after_up["restyled"] < RESTYLE_SHARE * n_elements, (
+            f"{what}: the mouse release restyled {after_up['restyled']} of the page's {n_elements} elements "
+            f"({after_up['restyle_ms']} ms); most frequent reasons: {after_up['invalidations']}")
+        assert value() != before_v, f"{what}: the slider's value did not move ({before_v})"
+        _note(record, label, "mouse", timings, parts=("", "_sent", "_kernel", "_busy", "_drag_sends", "_restyled"))
 
 
 def _move_dropdown(driver, cell, dropdown, name: str, record: dict) -> None:

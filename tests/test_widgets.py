@@ -351,3 +351,27 @@ def test_a_redrawn_background_looks_like_a_plain_draw():
         assert not differ.any(), f"{m}: {differ.sum()} pixels differ"
     assert d.full_redraws > full                    # both kinds of redraw were exercised
     assert d.partial_redraws > partial
+
+
+def test_kept_status_text_pixels_draw_the_same_picture(monkeypatch):
+    """The dashboard's status texts from kept pixels (plotting.TextPixels): the PNG a plain draw of them makes."""
+    class Plain:
+        def __init__(self, fig):
+            self.fig = fig
+
+        def draw(self, artist):
+            self.fig.draw_artist(artist)
+
+        def clear(self):
+            pass
+
+    kept, plain = TuningDashboard(), TuningDashboard()
+    plain.view._text_pixels = Plain(plain.view.fig)
+    moves = [{}, dict(tau=0.02), dict(tau=0.03), dict(tau=0.02), dict(q=0.9), dict(q=0.5),
+             dict(amplitude=2.0), dict(amplitude=30.0, tau=0.015)]
+    for m in moves:
+        a, b = kept.update(**m), plain.update(**m)
+        assert a["warnings"] == b["warnings"]
+        assert np.array_equal(np.asarray(kept.view.fig.canvas.buffer_rgba()),
+                              np.asarray(plain.view.fig.canvas.buffer_rgba())), m
+    assert kept.view._text_pixels.hits > 0
