@@ -1098,7 +1098,7 @@ def gain_families(omega0s, q_paper, q_free, params: PaperParams = PAPER) -> dict
     ``q_paper``) and ``"LQR diag(q1, 0, 0)"`` (q₁ from ``q_free``,
     :func:`ehdob_core.gsmc.lqr_gain`, R = 1): a list of metric dicts each.
     """
-    from .gsmc import lqr_gain
+    from .gsmc import PAPER_LQR_Q, lqr_gain
     grids = {}
     for name, values in (("omega0s", omega0s), ("q_paper", q_paper), ("q_free", q_free)):
         v = np.asarray(values, float).ravel()
@@ -1107,7 +1107,7 @@ def gain_families(omega0s, q_paper, q_free, params: PaperParams = PAPER) -> dict
         grids[name] = v
     metrics = lambda k: gain_design_metrics(k, params)
     return {"three equal poles": [metrics(equal_pole_gain(params, w)) for w in grids["omega0s"]],
-            "LQR diag(q1, .01, .01)": [metrics(lqr_gain(params, Q=(q, 0.01, 0.01))) for q in grids["q_paper"]],
+            "LQR diag(q1, .01, .01)": [metrics(lqr_gain(params, Q=(q, *PAPER_LQR_Q[1:]))) for q in grids["q_paper"]],
             "LQR diag(q1, 0, 0)": [metrics(lqr_gain(params, Q=(q, 0.0, 0.0))) for q in grids["q_free"]]}
 
 

@@ -289,7 +289,7 @@ def lqr_variant(params: PaperParams = PAPER, q1: float = 0.1, q: float | None = 
     """
     if not np.isfinite(q1) or q1 <= 0:
         raise ValueError(f"q1 must be finite and > 0, got {q1!r}")
-    k_ = lqr_gain(params, Q=(q1, 0.01, 0.01))
+    k_ = lqr_gain(params, Q=(q1, *PAPER_LQR_Q[1:]))
     return params.replace(k=tuple(float(v) for v in k_), q=float(params.q if q is None else q))
 
 
