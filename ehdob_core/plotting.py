@@ -148,10 +148,17 @@ class TextStamps:
         """(text, rounded extent) of every drawn tick label that overlaps a kept text's box (display pixels)."""
         boxes = [r[0] for r in regions.values() if r is not None]
         renderer = self.canvas.get_renderer()
+        px_per_pt = self.canvas.figure.dpi / 72
         found = set()
         for ax in self.canvas.figure.axes:
             for lab in (*ax.get_xticklabels(), *ax.get_yticklabels()):
                 if not (lab.get_visible() and lab.get_text()):
+                    continue
+                # a cheap bound first (no layout): no glyph is wider than 1.2 em or reaches 2 em from the anchor
+                em = lab.get_fontsize() * px_per_pt
+                x, y = lab.get_transform().transform(lab.get_position())
+                r = max(1.2 * em * len(lab.get_text()), 2 * em) + 2
+                if not any(b.x0 - r < x < b.x1 + r and b.y0 - r < y < b.y1 + r for b in boxes):
                     continue
                 e = lab.get_window_extent(renderer)
                 if any(e.overlaps(b) for b in boxes):
