@@ -36,7 +36,7 @@ from .model import SIGMA_STATE, closed_loop_poles, closed_loop_system, controlle
 from .options import DEFAULT_H
 from .params import PAPER, PaperParams
 from .plant import plant_ss
-from .reproduce import theorem1_margin
+from .reproduce import initial_error, theorem1_margin
 from .simulate import simulate
 
 __all__ = [
@@ -532,23 +532,22 @@ def exact_state_recovery(schemes, estimators: dict, exact: dict, window=(1.0, 2.
     Returns
     -------
     dict
-        ``runs`` and ``deviation`` ((scheme, name) → SimResult, and → RMS
-        error over ``window`` relative to the exact one, minus 1) and
-        ``table`` (headers, rows, align).
+        ``deviation`` ((scheme, name) → RMS error over ``window`` relative to
+        the exact one, minus 1) and ``table`` (headers, rows, align).
     """
     from .schemes import label
     missing = [s for s in schemes if s not in exact]
     if missing:
         raise ValueError(f"exact must hold the exact-state run of every scheme, missing {missing}")
-    runs, dev, rows = {}, {}, []
+    dev, rows = {}, []
     for s in schemes:
         ref = exact[s].rms(*window)
         for name, opts in estimators.items():
-            runs[s, name] = r = simulate(s, t_final, **opts)
-            dev[s, name] = d = r.rms(*window) / ref - 1
-            rows.append([label(s), name, f"{r.rms(*window):.4f}", f"{ref:.4f}", f"{100 * d:+.3f} %"])
+            rms = simulate(s, t_final, **opts).rms(*window)
+            dev[s, name] = d = rms / ref - 1
+            rows.append([label(s), name, f"{rms:.4f}", f"{ref:.4f}", f"{100 * d:+.3f} %"])
     headers = ["scheme", "fast estimator", "RMS error [deg]", "exact states [deg]", "difference"]
-    return dict(runs=runs, deviation=dev, table=(headers, rows, "llrrr"))
+    return dict(deviation=dev, table=(headers, rows, "llrrr"))
 
 
 def differentiator_deviation(scheme: str, omega_fs, exact, t_final: float = 2.0) -> np.ndarray:
@@ -776,8 +775,7 @@ def encoder_runs(cases: dict, Ts: float, steps, window=(1.0, 2.0), t_final: floa
     Returns
     -------
     dict
-        ``Ts``, ``steps``; ``runs`` (key → list of SimResult over ``steps``),
-        ``rho`` (key → :func:`ehdob_core.sampled_spectral_radius` at ``Ts``),
+        ``Ts``, ``steps``, ``window``; ``rho`` (key → :func:`ehdob_core.sampled_spectral_radius` at ``Ts``),
         ``rms`` and ``tv`` (key → arrays over ``steps``: RMS error, deg, and
         total variation of v, V, over ``window``), ``rms_table`` and
         ``tv_table`` (headers, rows, align).
@@ -787,10 +785,10 @@ def encoder_runs(cases: dict, Ts: float, steps, window=(1.0, 2.0), t_final: floa
     steps = [float(dy) for dy in steps]
     if not steps or min(steps) < 0:
         raise ValueError(f"steps must hold encoder steps >= 0 (deg; 0: no encoder), got {steps!r}")
-    out = dict(Ts=Ts, steps=steps, runs={}, rho={}, rms={}, tv={})
+    out = dict(Ts=Ts, steps=steps, window=tuple(window), rho={}, rms={}, tv={})
     for (s, name), opts in cases.items():
         out["rho"][s, name] = sampled_spectral_radius(s, Ts, params, **opts)
-        out["runs"][s, name] = rr = [simulate(s, t_final, Ts=Ts, quantization=dy, **opts) for dy in steps]
+        rr = [simulate(s, t_final, Ts=Ts, quantization=dy, params=params, **opts) for dy in steps]
         out["rms"][s, name] = np.array([r.rms(*window) for r in rr])
         out["tv"][s, name] = np.array([r.total_variation(*window) for r in rr])
     cols = ["scheme", "state from"] + [("no encoder" if dy == 0 else f"δy = {dy:g} deg") for dy in steps]
@@ -821,9 +819,11 @@ def encoder_vs_white_noise(encoder: dict, cases: dict, window=(1.0, 2.0), seed: 
     steps = [encoder["steps"][i] for i in idx]
     if not steps:
         raise ValueError("the encoder runs must include a step δy > 0")
+    if tuple(window) != encoder["window"]:           # the encoder's TV is taken over its runs' window
+        raise ValueError(f"window must be the encoder runs' window {encoder['window']}, got {window!r}")
     out, rows = dict(steps=steps, encoder={}, white={}), []
     for (s, name), opts in cases.items():
-        out["encoder"][s, name] = tv_q = np.array([encoder["runs"][s, name][i].total_variation(*window) for i in idx])
+        out["encoder"][s, name] = tv_q = encoder["tv"][s, name][idx]
         out["white"][s, name] = tv_n = np.array([
             simulate(s, t_final, Ts=encoder["Ts"], noise_std=dy / np.sqrt(12), seed=seed, **opts).total_variation(
                 *window) for dy in steps])
@@ -921,13 +921,12 @@ def differentiator_limit_with_fast_pole(fast_pole: float, scheme: str = "gsmc", 
     A_n − b_n k (Eq. (18)) and ``fast_pole`` (1/s, < 0); ω_f* =
     :func:`differentiator_limit` of ``scheme`` with that k, in [lo, hi].
     """
-    from .gsmc import closed_loop_matrix, place_gain
+    from .gsmc import as_gain, place_gain, slow_pole
     if not fast_pole < 0:
         raise ValueError(f"fast_pole must be < 0 (a stable real pole, 1/s), got {fast_pole!r}")
-    lam = np.linalg.eigvals(closed_loop_matrix(params))
-    slow = lam[np.argmax(lam.real)]
+    slow = slow_pole(params)
     k = place_gain(params, [slow, np.conj(slow), float(fast_pole)])
-    return k, differentiator_limit(scheme, lo, hi, params=params.replace(k=tuple(float(x) for x in k)))
+    return k, differentiator_limit(scheme, lo, hi, params=params.replace(k=as_gain(k)))
 
 
 def observer_noise_at_rms(scheme: str, target_rms: float, sigma: float, window=(1.0, 2.0), lo: float = 1.0,
@@ -1055,7 +1054,6 @@ def command_kicks(runs, params: PaperParams = PAPER, window=(0.0, 2.0)) -> dict:
     ``gsmc_peak`` (the DOB+GSMC run's v(0) and max |v| over ``window``).
     """
     from .gsmc import initial_control
-    from .reproduce import initial_error
     missing = [s for s in ("pid", "dob+gsmc") if s not in runs]
     if missing:
         raise ValueError(f"runs must contain 'pid' and 'dob+gsmc'; missing {missing}")
@@ -1145,12 +1143,6 @@ def lqr_budget_design(v_limit: float, lo: float = 10.0, hi: float = 1e5, params:
 
 
 # --------------------------------------------------------------------------- the global-sliding-mode chapter (03)
-def _initial_error(params: PaperParams) -> np.ndarray:
-    """x_e(0) = x_d(0) − x(0) of the paper's scenario (sine reference of ``params``, plant at ``params.x0``)."""
-    from .reference import SineReference
-    return SineReference(params.amplitude, params.frequency)(np.zeros(1))[:3, 0] - np.asarray(params.x0, float)
-
-
 @dataclass(frozen=True)
 class IdealSliding:
     """Ideal sliding simulated and predicted, as :func:`ideal_sliding` returns it.
@@ -1215,10 +1207,9 @@ def ideal_sliding(params: PaperParams = PAPER, t_final: float = 4.0, every: int 
 
     if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
         raise ValueError(f"every must be an integer ≥ 1 (simulation steps), got {every!r}")
-    run = simulate("dob+gsmc", t_final=t_final, params=params, load="none", K_a=params.K_an,
-                   omega_h=params.omega_hn, xi_h=params.xi_hn, switch="eq")
+    run = simulate("dob+gsmc", t_final=t_final, params=params.nominal_as_actual(), load="none", switch="eq")
     t = run.t[::every]
-    x_e0 = _initial_error(params)
+    x_e0 = initial_error(params)
     return IdealSliding(run=run, t=t, e=sliding_error_response(t, x_e0, params)[0], x_e0=x_e0, every=int(every))
 
 
@@ -1258,7 +1249,7 @@ def lqr_weight_study(q1s, params: PaperParams = PAPER, t_final: float = 2.0, n: 
     if not variants:
         raise ValueError("q1s must hold at least one weight")
     t = np.linspace(0, t_final, n)
-    x_e0 = _initial_error(params)
+    x_e0 = initial_error(params)
     return dict(t=t, e={q1: sliding_error_response(t, x_e0, p_)[0] for q1, p_ in variants.items()},
                 runs={q1: simulate("dob+gsmc", t_final=t_final, params=p_) for q1, p_ in variants.items()},
                 slow={q1: slow_pole(p_) for q1, p_ in variants.items()})

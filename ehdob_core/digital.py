@@ -24,8 +24,7 @@ import scipy.optimize
 import control as ct
 
 from . import sampled, schemes
-from .analysis import accuracy_and_chattering, boundary_layer_sweep
-from .checks import SimulationRefused
+from .analysis import accuracy_and_chattering, boundary_layer_sweep, simulate_refusal
 from .dob import dob_ss
 from .gsmc import check_theorem1, closed_loop_matrix
 from .model import SIGMA_STATE, closed_loop_system, stability_matrix
@@ -538,13 +537,10 @@ def refusal_message(scheme: str, Ts: float, **kw) -> str | None:
     Returns
     -------
     str or None
-        The refusal's message, or None if the run was accepted (and simulated).
+        The refusal's message (:func:`ehdob_core.analysis.simulate_refusal`), or None if the run was
+        accepted (then simulated for 0.05 s unless ``t_final`` is given).
     """
-    try:
-        simulate(scheme, Ts=Ts, **kw)
-    except SimulationRefused as exc:
-        return str(exc)
-    return None
+    return simulate_refusal(scheme, Ts=Ts, **kw) or None
 
 
 def chattering_table(Ts_grid, ch: dict) -> tuple[list[str], list[tuple[str, ...]]]:

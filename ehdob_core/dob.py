@@ -380,8 +380,7 @@ def tau_stability_scan(params: PaperParams = PAPER, taus=None) -> tuple[np.ndarr
     """
     taus = np.logspace(-4, -1, 61) if taus is None else _check_taus(taus)
     fails = taus[tau_robust_range(params, taus)[1] >= 1]
-    unstable = np.array([t_ for t_ in taus if inner_loop_poles(params.replace(tau=float(t_)))[0].real.max() > 0])
-    return fails, unstable
+    return fails, taus[inner_loop_scan(params, taus).slowest > 0]
 
 
 def power_residuals(tau: float, t, powers=(1, 2)) -> dict:

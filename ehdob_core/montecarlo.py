@@ -20,8 +20,8 @@ import numpy as np
 
 from . import schemes as _schemes
 from .params import PAPER, PaperParams
-from .dob import q_filter, small_gain_margin
-from .plant import actual_plant_tf, nominal_plant_tf
+from .dob import q_filter, q_peak, small_gain_margin
+from .plant import actual_plant_tf, model_error_peak, nominal_plant_tf
 from .simulate import SimulationDiverged, simulate, single_blas_thread
 
 __all__ = [
@@ -384,7 +384,7 @@ def without_friction(n: int, seed: int, spread: dict | None = None, base: PaperP
     if missing:
         raise ValueError(f"spread must give the half-widths of K_a, omega_h and xi_h; missing {missing}")
     p0 = base.replace(M_f0=0.0)
-    on_Gn = p0.replace(K_a=base.K_an, omega_h=base.omega_hn, xi_h=base.xi_hn)
+    on_Gn = p0.nominal_as_actual()
     rms = {s: simulate(s, params=p0).rms(0, 2) for s in ("pid", "pid+dob")}
     plants = draw_plants(n, seed=seed, spread={k: spread[k] for k in ("K_a", "omega_h", "xi_h")}, base=p0)
     res = run_monte_carlo(["pid", "pid+dob"], plants, progress=False)
@@ -420,13 +420,9 @@ def small_gain_peaks(params: PaperParams = PAPER) -> dict:
     of 10⁻¹…10⁴ rad/s, and where (rad/s); ``q_max`` and ``x_q_max``: max |Q(jx)|
     of Eq. (7) with τ = 1 over 50001 points of x = ωτ in [0.01, 5], and where.
     """
-    w = np.logspace(-1, 4, 20001)
-    Gp_w, Gn_w = (np.squeeze(G(1j * w)) for G in (actual_plant_tf(params), nominal_plant_tf(params)))
-    delta = np.abs(Gp_w / Gn_w - 1)
-    x = np.linspace(0.01, 5, 50001)
-    q = np.abs(np.squeeze(q_filter(1.0)(1j * x)))
-    return dict(delta_max=float(delta.max()), w_delta=float(w[np.argmax(delta)]), q_max=float(q.max()),
-                x_q_max=float(x[np.argmax(q)]))
+    _, w_delta, delta_max = model_error_peak(np.logspace(-1, 4, 20001), params)
+    q_max, x_q_max = q_peak(x=np.linspace(0.01, 5, 50001))
+    return dict(delta_max=delta_max, w_delta=w_delta, q_max=q_max, x_q_max=x_q_max)
 
 
 def tau_certification(taus, plants, scheme: str = "pid+dob", base: PaperParams = PAPER) -> dict:
@@ -435,9 +431,10 @@ def tau_certification(taus, plants, scheme: str = "pid+dob", base: PaperParams =
     For each τ of ``taus``: ``paper`` (:func:`outer_small_gain` of ``base``),
     ``worst`` (its largest value over ``plants``) and ``n_unstable`` (how many
     of ``plants`` give an unstable loop, max Re λ ≥ 0 of
-    :func:`ehdob_core.closed_loop_system`); arrays in the order of ``taus``.
+    :func:`ehdob_core.closed_loop_poles`, the switching function's integral
+    state left out); arrays in the order of ``taus``.
     """
-    from .simulate import closed_loop_system
+    from .model import closed_loop_poles
     taus = np.asarray(taus, float).ravel()
     if taus.size == 0 or not np.all(np.isfinite(taus) & (taus > 0)):
         raise ValueError(f"taus must be a non-empty sequence of finite values > 0 s, got {taus!r}")
@@ -445,15 +442,15 @@ def tau_certification(taus, plants, scheme: str = "pid+dob", base: PaperParams =
         raise ValueError("plants must contain at least one PaperParams")
     paper = np.array([outer_small_gain(base.replace(tau=float(t_)), scheme) for t_ in taus])
     worst = np.array([max(outer_small_gain(p.replace(tau=float(t_)), scheme) for p in plants) for t_ in taus])
-    n_unstable = np.array([sum(np.max(np.linalg.eigvals(closed_loop_system(scheme, p.replace(tau=float(t_))).A).real)
-                               >= 0 for p in plants) for t_ in taus])
+    n_unstable = np.array([sum(closed_loop_poles(scheme, p.replace(tau=float(t_))).real.max() >= 0 for p in plants)
+                           for t_ in taus])
     return dict(paper=paper, worst=worst, n_unstable=n_unstable)
 
 
 def failure_counts(results, schemes) -> dict[str, int]:
     """How many runs of each scheme did not complete (status ≠ OK), summed over several :class:`MonteCarloResult`."""
     results = list(results)
-    return {s: int(sum(np.sum(r.status[r.index(s)] != OK) for r in results)) for s in schemes}
+    return {s: int(sum(np.sum(r.failed(s)) for r in results)) for s in schemes}
 
 
 def theorem_exceptions(result: MonteCarloResult, scheme: str, without: str) -> int:
@@ -465,8 +462,7 @@ def theorem_exceptions(result: MonteCarloResult, scheme: str, without: str) -> i
     i, j = result.index(scheme), result.index(without)
     if not _schemes.get(scheme).has_dob or _schemes.get(without).has_dob:
         raise ValueError(f"scheme must have a DOB and without must not, got {scheme!r} and {without!r}")
-    bad = result.status[i] != OK
-    return int(np.sum(bad & (result.small_gain_outer[i] < 1) & (result.status[j] == OK)))
+    return int(np.sum(result.failed(scheme) & (result.small_gain_outer[i] < 1) & (result.status[j] == OK)))
 
 
 def blowup_counts(result: MonteCarloResult, factor: float, base: PaperParams = PAPER) -> dict[str, int]:

@@ -26,6 +26,7 @@ import numpy as np
 import control as ct
 
 from .params import PAPER, PaperParams
+from .reference import SineReference
 
 __all__ = [
     "LOAD_MODELS", "LOAD_SIGNS", "plant_tf", "plant_ss", "actual_plant_tf", "nominal_plant_tf",
@@ -368,8 +369,7 @@ def loads_along_reference(params: PaperParams = PAPER, n: int = 4001) -> Referen
     n : int
         Number of time points, ≥ 2.
     """
-    from .gsmc import feedforward_gain
-    from .reference import SineReference
+    from .gsmc import feedforward_gain          # here: gsmc imports plant
 
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
         raise ValueError(f"n must be an integer ≥ 2 (time points), got {n!r}")

@@ -224,10 +224,13 @@ def test_tau_certification_on_one_stable_and_one_unstable_plant():
 
 
 def _hand_result(status, small_gain_outer, rms=None):
-    schemes = ("pid", "pid+dob")
-    return SimpleNamespace(schemes=schemes, index=schemes.index, status=np.array(status),
-                           small_gain_outer=np.array(small_gain_outer, float), window=(0.0, 0.2),
-                           rms=np.array(rms if rms is not None else np.ones_like(status), float))
+    """A MonteCarloResult made by hand (three plants; only the fields the counts read are meaningful)."""
+    status = np.array(status)
+    nan = np.full(status.shape, np.nan)
+    return mc.MonteCarloResult(schemes=("pid", "pid+dob"), plants=[PAPER] * status.shape[1], window=(0.0, 0.2),
+                               rms=np.array(rms if rms is not None else np.ones_like(status), float),
+                               max_abs=nan, max_v=nan, status=status, small_gain=nan[0],
+                               small_gain_outer=np.array(small_gain_outer, float))
 
 
 def test_failure_counts_and_theorem_exceptions_by_hand():
@@ -278,3 +281,12 @@ def test_t_final_accepts_numpy_numbers_and_refuses_text():
     for bad in (None, np.nan, 0.0):
         with pytest.raises(ValueError, match="t_final"):
             rp.initial_error_parts(bad)
+
+
+def test_tau_certification_leaves_the_switching_integral_out_of_the_stability_count():
+    """A GSMC loop has σ's integrator (an eigenvalue at 0): the stable paper plant must count as stable."""
+    from ehdob_core import montecarlo as mc
+
+    cert = mc.tau_certification([0.01, 0.015], [PAPER], scheme="dob+gsmc")
+    assert eh.closed_loop_poles("dob+gsmc", PAPER.replace(tau=0.015)).real.max() < 0
+    assert list(cert["n_unstable"]) == [0, 0]

@@ -170,6 +170,9 @@ def test_encoder_runs_and_the_white_noise_of_equal_variance():
     white = eh.simulate("pid", 0.1, Ts=1e-4, noise_std=0.1 / np.sqrt(12), seed=1)
     assert wn["steps"] == [0.1] and wn["white"]["pid", "exact"][0] == white.total_variation(*WIN)
     assert [r[2] for r in wn["table"][1]] == ["encoder", "white noise"]
+    assert wn["encoder"]["pid", "exact"][0] == q.total_variation(*WIN)
+    with pytest.raises(ValueError, match="window"):
+        an.encoder_vs_white_noise(enc, cases, (0.0, 0.1), t_final=0.1)
     with pytest.raises(ValueError, match="steps"):
         an.encoder_runs(cases, 1e-4, [-0.1])
     with pytest.raises(ValueError, match="δy > 0"):
