@@ -66,6 +66,20 @@ return Array.from(document.querySelectorAll('input[type="range"], [role="slider"
 """
 
 
+#: CSS transitions still running (not animations: a looping one would never end)
+_RUNNING_ANIMATIONS = ("return document.getAnimations().filter(a => a instanceof CSSTransition "
+                       "&& a.playState === 'running').length;")
+
+
+def _settle_theme(driver, timeout: float = 5.0) -> None:
+    """Let the theme's CSS apply: 0.2 s, then until no CSS transition runs (the theme's colours fade in;
+    axe measuring a half-faded search button reported a contrast of 1.86 once, under load)."""
+    time.sleep(0.2)
+    end = time.monotonic() + timeout
+    while driver.execute_script(_RUNNING_ANIMATIONS) and time.monotonic() < end:
+        time.sleep(0.05)
+
+
 def _value(driver, el) -> float:
     return float(driver.execute_script(
         "const e = arguments[0]; return e.matches('input') ? e.value : e.getAttribute('aria-valuenow');", el))
@@ -123,7 +137,7 @@ def visit_book(driver, html_dir, artifacts_dir, pages=None) -> dict:
             driver.execute_script(axe_source)
             for theme in THEMES:
                 driver.execute_script(_SET_THEME, theme)
-                time.sleep(0.2)                                  # let the theme's CSS apply
+                _settle_theme(driver)
                 found = driver.execute_async_script(_RUN_AXE, list(DARK_RULES) if theme == "dark" else None)
                 if isinstance(found, dict) and "error" in found:
                     raise RuntimeError(f"axe failed on {doc}: {found}")
